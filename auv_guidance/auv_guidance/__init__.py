@@ -1,0 +1,1 @@
+"""Waypoint-spiral and set-point reference generation for the auv-mrafc suite."""
