@@ -3,7 +3,7 @@
 <package format="3">
   <name>auv_msgs_py</name>
   <version>0.1.0</version>
-  <description>Message contract of the auv-mrafc suite: topic table, QoS profiles, numpy<->message conversion and NED/FRD<->ENU/FLU frames.</description>
+  <description>Message contract of the auv-mrafc suite: topic table, QoS profiles, numpy-to-message conversion and NED/FRD to ENU/FLU frames.</description>
   <maintainer email="maintainers@auv-mrafc.invalid">auv-mrafc maintainers</maintainer>
   <license>Apache-2.0</license>
 

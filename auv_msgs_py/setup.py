@@ -16,7 +16,7 @@ setup(
     ],
     install_requires=['numpy'],
     zip_safe=True,
-    description="Message contract of the auv-mrafc suite: topic table, QoS profiles, numpy<->message conversion and NED/FRD<->ENU/FLU frames.",
+    description="Message contract of the auv-mrafc suite: topic table, QoS profiles, numpy-to-message conversion and NED/FRD to ENU/FLU frames.",
     license="Apache-2.0",
     python_requires=">=3.11",
     entry_points={"console_scripts": []},
