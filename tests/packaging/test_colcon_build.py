@@ -1,0 +1,62 @@
+"""A real colcon build of the five packages (what the Docker image does), proving `ros2 run` layout."""
+from __future__ import annotations
+
+import ast
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+PACKAGES = ["auv_msgs_py", "auv_sim", "auv_guidance", "auv_control", "auv_eval"]
+COLCON = Path(sys.executable).with_name("colcon")
+
+
+def _console_scripts(pkg: str) -> list[str]:
+    tree = ast.parse((REPO / pkg / "setup.py").read_text())
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Call) and getattr(node.func, "id", None) == "setup":
+            kw = {k.arg: k.value for k in node.keywords}
+            eps = ast.literal_eval(kw["entry_points"]).get("console_scripts", [])
+            return [s.split("=")[0].strip() for s in eps]
+    return []
+
+
+@pytest.fixture(scope="module")
+def colcon_install(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    if not COLCON.exists():
+        pytest.fail(f"colcon not installed in the venv ({COLCON}); run scripts/bootstrap_venv.sh")
+    ws = tmp_path_factory.mktemp("colcon_ws")
+    for pkg in PACKAGES:  # colcon writes build artefacts next to sources; build from a copy
+        shutil.copytree(REPO / pkg, ws / "src" / pkg, ignore=shutil.ignore_patterns("*.egg-info", "__pycache__"))
+    env = {k: v for k, v in os.environ.items() if k != "_ROS_WHEELS_BOOTSTRAP_COMPLETE"}
+    proc = subprocess.run(
+        [str(COLCON), "build", "--base-paths", "src", "--event-handlers", "console_direct-"],
+        cwd=ws, env=env, capture_output=True, text=True, timeout=300,
+    )
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    return ws / "install"
+
+
+@pytest.mark.parametrize("pkg", PACKAGES)
+def test_colcon_installs_share_and_index(colcon_install: Path, pkg: str) -> None:
+    share = colcon_install / pkg / "share"
+    assert (share / pkg / "package.xml").is_file()
+    assert (share / "ament_index" / "resource_index" / "packages" / pkg).is_file()
+
+
+@pytest.mark.parametrize("pkg", PACKAGES)
+def test_console_scripts_land_in_lib_pkg_and_run(colcon_install: Path, pkg: str) -> None:
+    scripts = _console_scripts(pkg)
+    for exe in scripts:
+        path = colcon_install / pkg / "lib" / pkg / exe
+        assert path.is_file(), f"{exe} not at {path} (ros2 run would not find it)"
+        env = {k: v for k, v in os.environ.items() if k != "_ROS_WHEELS_BOOTSTRAP_COMPLETE"}
+        proc = subprocess.run(
+            ["bash", "-c", f'source "{colcon_install}/setup.bash" && "{path}" --help'],
+            env=env, capture_output=True, text=True, timeout=60,
+        )
+        assert proc.returncode == 0, f"{exe} --help failed: {proc.stderr[-2000:]}"
