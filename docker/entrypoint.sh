@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# Container entry point: source ROS 2 Jazzy and the colcon workspace, then run the given command.
+set -e
+# shellcheck disable=SC1091
+source /opt/ros/jazzy/setup.bash
+# shellcheck disable=SC1091
+source /ws/install/setup.bash
+exec "$@"
