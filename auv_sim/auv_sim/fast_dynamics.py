@@ -1,0 +1,140 @@
+"""Straight-line scalar Python for eq. 1-2 with one vehicle's constants folded in (no 6x6 per call).
+
+``Vehicle.dynamics`` and ``Plant.step`` call the functions built here; they compute exactly what
+the textbook matrix path computes (tests compare the two to ~1e-12) but skip every zero entry of
+M, M^-1, D and T, which makes one Euler step several times faster than building matrices in numpy.
+The generated source is kept on the function (``__source__``) so it can be read and audited.
+"""
+from __future__ import annotations
+
+import math
+from typing import Callable, Optional, Sequence
+
+import numpy as np
+
+#: s (12 floats), tau (6 floats), optional model attitude (phi, theta, psi) -> xdot (12 floats)
+StateDerivative = Callable[[Sequence[float], Sequence[float], Optional[Sequence[float]]], list]
+#: thrusts (n floats) -> saturated generalised force T f_sat (6 floats)
+ThrustWrench = Callable[[Sequence[float]], list]
+
+_NU = ("u", "v", "w", "p", "q", "r")
+
+
+def linear_form(coefficients: Sequence[float], names: Sequence[str]) -> str:
+    """Python expression ``c0*n0 + c1*n1 + ...`` keeping only nonzero coefficients (exact reprs)."""
+    source = ""
+    for c, n in zip(coefficients, names):
+        c = float(c)
+        if c == 0.0:
+            continue
+        if not source:
+            source = f"{c!r}*{n}"
+        else:  # a - b*n is bitwise equal to a + (-b)*n
+            source += f" {'-' if c < 0.0 else '+'} {abs(c)!r}*{n}"
+    return source or "0.0"
+
+
+def _compile(source: str, name: str) -> Callable:
+    namespace: dict = {"sin": math.sin, "cos": math.cos, "abs": abs}
+    exec(compile(source, f"<auv_sim generated {name}>", "exec"), namespace)  # noqa: S102 - own source
+    function = namespace[name]
+    function.__source__ = source
+    return function
+
+
+def build_state_derivative(
+    total_mass: np.ndarray,
+    total_mass_inverse: np.ndarray,
+    linear_damping: np.ndarray,
+    quadratic_damping: dict[str, float],
+    weight: float,
+    buoyancy: float,
+    r_g: Sequence[float],
+    r_b: Sequence[float],
+) -> StateDerivative:
+    """Generate xdot = [J(eta) nu; M^-1 (tau - C(nu) nu - D(nu) nu - g(eta))] (eq. 1-2, MODEL.md 1).
+
+    C(nu) nu uses the Kirchhoff form of the skew-symmetric C_RB + C_A: with h = M nu,
+    C nu = [nu2 x h1; nu1 x h1 + nu2 x h2], which equals C_RB(nu) nu + C_A(nu) nu of MODEL.md
+    because both are linear in the mass matrix. ``quadratic_damping`` holds the eq. 7 derivatives
+    (X_uu, Y_vv, Z_ww, K_pp, M_ww, M_qq, N_vv, N_rr).
+    """
+    qd = quadratic_damping
+    wb = weight - buoyancy
+    gx = r_g[0] * weight - r_b[0] * buoyancy
+    gy = r_g[1] * weight - r_b[1] * buoyancy
+    gz = r_g[2] * weight - r_b[2] * buoyancy
+    # |nu_i| nu_i products the quadratic damping rows use: (derivative, variable) per row.
+    quadratic_rows = [
+        [(qd["X_uu"], "u")],
+        [(qd["Y_vv"], "v")],
+        [(qd["Z_ww"], "w")],
+        [(qd["K_pp"], "p")],
+        [(qd["M_ww"], "w"), (qd["M_qq"], "q")],
+        [(qd["N_vv"], "v"), (qd["N_rr"], "r")],
+    ]
+    restoring = [
+        linear_form([wb], ["sth"]),
+        linear_form([-wb], ["cth*sphi"]),
+        linear_form([-wb], ["cth*cphi"]),
+        linear_form([-gy, gz], ["cth*cphi", "cth*sphi"]),
+        linear_form([gz, gx], ["sth", "cth*cphi"]),
+        linear_form([-gx, -gy], ["cth*sphi", "sth"]),
+    ]
+    lines = [
+        "def state_derivative(s, tau, att):",
+        "    x, y, z, phi, theta, psi, u, v, w, p, q, r = s",
+        "    if att is not None:",
+        "        phi, theta, psi = att",
+        "    sphi = sin(phi); cphi = cos(phi)",
+        "    sth = sin(theta); cth = cos(theta)",
+        "    spsi = sin(psi); cpsi = cos(psi)",
+        "    # eq. 1: eta' = J(eta) nu with R_b^n = Rz Ry Rx and T_Theta",
+        "    sth_sphi = sth*sphi; sth_cphi = sth*cphi",
+        "    xd = cpsi*cth*u + (cpsi*sth_sphi - spsi*cphi)*v + (spsi*sphi + cpsi*sth_cphi)*w",
+        "    yd = spsi*cth*u + (spsi*sth_sphi + cpsi*cphi)*v + (spsi*sth_cphi - cpsi*sphi)*w",
+        "    zd = -sth*u + cth*sphi*v + cth*cphi*w",
+        "    qr = sphi*q + cphi*r",
+        "    phid = p + qr*sth/cth",
+        "    thetad = cphi*q - sphi*r",
+        "    psid = qr/cth",
+        "    # momentum h = M nu",
+    ]
+    for i in range(6):
+        lines.append(f"    h{i} = {linear_form(total_mass[i], _NU)}")
+    lines += [
+        "    # C(nu) nu = [nu2 x h1; nu1 x h1 + nu2 x h2] (skew-symmetric C_RB + C_A)",
+        "    c0 = q*h2 - r*h1",
+        "    c1 = r*h0 - p*h2",
+        "    c2 = p*h1 - q*h0",
+        "    c3 = v*h2 - w*h1 + q*h5 - r*h4",
+        "    c4 = w*h0 - u*h2 + r*h3 - p*h5",
+        "    c5 = u*h1 - v*h0 + p*h4 - q*h3",
+        "    # D(nu) nu (eq. 7, plus linear damping) and g(eta) (general W != B form)",
+    ]
+    for i in range(6):
+        coefficients = list(-linear_damping[i]) + [-c for c, _ in quadratic_rows[i]]
+        names = list(_NU) + [f"abs({n})*{n}" for _, n in quadratic_rows[i]]
+        lines.append(f"    d{i} = {linear_form(coefficients, names)}")
+    for i in range(6):
+        lines.append(f"    g{i} = {restoring[i]}")
+    lines.append("    # eq. 2: M nu' = tau - C nu - D nu - g")
+    for i in range(6):
+        lines.append(f"    f{i} = tau[{i}] - c{i} - d{i} - g{i}")
+    for i in range(6):
+        lines.append(f"    a{i} = {linear_form(total_mass_inverse[i], [f'f{j}' for j in range(6)])}")
+    lines.append("    return [xd, yd, zd, phid, thetad, psid, a0, a1, a2, a3, a4, a5]")
+    return _compile("\n".join(lines) + "\n", "state_derivative")
+
+
+def build_thrust_wrench(matrix: np.ndarray, limits: Sequence[float]) -> ThrustWrench:
+    """Generate tau = T clip(f, -limits, limits) for a 6 x n allocation matrix (MODEL.md section 2)."""
+    n = matrix.shape[1]
+    lines = ["def thrust_wrench(f):"]
+    for j in range(n):
+        lim = float(limits[j])
+        lines.append(f"    t{j} = f[{j}]")
+        lines.append(f"    t{j} = {lim!r} if t{j} > {lim!r} else ({-lim!r} if t{j} < {-lim!r} else t{j})")
+    rows = [linear_form(matrix[i], [f"t{j}" for j in range(n)]) for i in range(6)]
+    lines.append("    return [" + ", ".join(rows) + "]")
+    return _compile("\n".join(lines) + "\n", "thrust_wrench")
