@@ -113,7 +113,7 @@ def build_state_derivative(
         "    # D(nu) nu (eq. 7, plus linear damping) and g(eta) (general W != B form)",
     ]
     for i in range(6):
-        coefficients = list(-linear_damping[i]) + [-c for c, _ in quadratic_rows[i]]
+        coefficients = list(linear_damping[i]) + [-c for c, _ in quadratic_rows[i]]
         names = list(_NU) + [f"abs({n})*{n}" for _, n in quadratic_rows[i]]
         lines.append(f"    d{i} = {linear_form(coefficients, names)}")
     for i in range(6):
