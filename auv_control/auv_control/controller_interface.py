@@ -1,0 +1,105 @@
+"""The one interface every controller (LQR, MRAC, MRAFC) implements, so a node can switch at run time.
+
+``update(t, x_meas, eta_ref, nu_ref)`` returns the demanded generalized force tau_c, the saturated
+thrusts f = sat(T^-1 tau_c) and the achieved wrench T f (MODEL.md section 2), plus labelled
+internals. Internal dynamics (reference models, compensators, adaptive gains) are integrated by
+explicit Euler like the authors', with the integration deferred by one call: update k first
+advances the internal state from t_{k-1} to t_k with the derivative computed at update k-1, then
+computes its output from the state at t_k. The step is the configured ``period`` or, when that is
+None, the measured time difference t_k - t_{k-1} (clamped to [0, max_step]).
+"""
+from __future__ import annotations
+
+import abc
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+
+@dataclass
+class ControllerOutput:
+    """One control step: tau_c (6,) demanded, thrusts (6,) saturated, tau (6,) achieved, internals."""
+
+    tau_c: np.ndarray
+    thrusts: np.ndarray
+    tau: np.ndarray
+    internals: dict[str, np.ndarray] = field(default_factory=dict)
+
+
+class EulerClock:
+    """Step length for the deferred explicit-Euler integration of a controller's internal state."""
+
+    def __init__(self, period: float | None, max_step: float) -> None:
+        self.period = period
+        self.max_step = max_step
+        self._t_prev: float | None = None
+
+    def reset(self) -> None:
+        self._t_prev = None
+
+    def step(self, t: float) -> float:
+        """Time to integrate over before computing the output at ``t`` (0 on the first call)."""
+        t_prev, self._t_prev = self._t_prev, t
+        if t_prev is None:
+            return 0.0
+        if self.period is not None:
+            return self.period
+        return min(max(t - t_prev, 0.0), self.max_step)
+
+
+def saturated_allocation(allocation: Any, tau_c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(f_sat, tau) = (clip(T^-1 tau_c), T f_sat) through ``vehicle.allocation`` (MODEL.md section 2)."""
+    f, tau = allocation.allocate_saturated(tau_c)
+    return np.asarray(f, dtype=float), np.asarray(tau, dtype=float)
+
+
+def check_inputs(x_meas: np.ndarray, eta_ref: np.ndarray, nu_ref: np.ndarray) -> None:
+    """Reject wrongly shaped or non-finite inputs early (cheap: shapes and one finiteness sum)."""
+    if x_meas.shape != (12,) or eta_ref.shape != (6,) or nu_ref.shape != (6,):
+        raise ValueError(f"expected x_meas (12,), eta_ref (6,), nu_ref (6,); got {x_meas.shape}, "
+                         f"{eta_ref.shape}, {nu_ref.shape}")
+    if not math.isfinite(float(x_meas.sum() + eta_ref.sum() + nu_ref.sum())):
+        raise ValueError("controller inputs contain NaN or inf")
+
+
+class Controller(abc.ABC):
+    """Common controller API. Subclasses implement ``_reset`` and ``_update``."""
+
+    name: str = "controller"
+
+    def __init__(self, vehicle: Any) -> None:
+        self.vehicle = vehicle
+        self.allocation = vehicle.allocation
+
+    def reset(self, x0: np.ndarray) -> None:
+        """Restart the law from state ``x0`` (12,); used at start and on a run-time switch."""
+        x0 = np.asarray(x0, dtype=float)
+        if x0.shape != (12,) or not np.all(np.isfinite(x0)):
+            raise ValueError(f"x0 must be a finite (12,) state, got shape {x0.shape}")
+        self._reset(x0.copy())
+
+    def update(self, t: float, x_meas: np.ndarray, eta_ref: np.ndarray, nu_ref: np.ndarray,
+               heading_xy: np.ndarray | None = None) -> ControllerOutput:
+        """Control at time ``t`` (s) from the measured state and the reference sample.
+
+        ``heading_xy`` (optional, (2,)) overrides the position the "authors" heading reference of a
+        plant-position-based law is evaluated at (the authors' noise variant: feedback on the true
+        state, heading from the noisy position); it defaults to x_meas[:2].
+        """
+        x_meas = np.asarray(x_meas, dtype=float)
+        eta_ref = np.asarray(eta_ref, dtype=float)
+        nu_ref = np.asarray(nu_ref, dtype=float)
+        check_inputs(x_meas, eta_ref, nu_ref)
+        tau_c, internals = self._update(float(t), x_meas, eta_ref, nu_ref,
+                                        x_meas[:2] if heading_xy is None else heading_xy)
+        f, tau = saturated_allocation(self.allocation, tau_c)
+        return ControllerOutput(tau_c=tau_c, thrusts=f, tau=tau, internals=internals)
+
+    @abc.abstractmethod
+    def _reset(self, x0: np.ndarray) -> None: ...
+
+    @abc.abstractmethod
+    def _update(self, t: float, x_meas: np.ndarray, eta_ref: np.ndarray, nu_ref: np.ndarray,
+                heading_xy: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]: ...
