@@ -103,6 +103,18 @@ def nearest_grid_index(s: ArrayLike, grid_step: float, n_grid: int) -> NDArray[n
     return np.take_along_axis(cand, pick[..., None], axis=-1)[..., 0]
 
 
+def _nearest_grid_index_scalar(s: float, grid_step: float, n_grid: int) -> int:
+    """Scalar twin of ``nearest_grid_index`` for the step-by-step loop (same comparisons)."""
+    i0 = min(max(int(round(s / grid_step)), 0), n_grid - 1)
+    best, best_dist = -1, math.inf
+    for j in (i0 - 1, i0, i0 + 1):
+        j = min(max(j, 0), n_grid - 1)
+        dist = abs(j * grid_step - s)
+        if dist < best_dist:
+            best, best_dist = j, dist
+    return best
+
+
 @dataclass(frozen=True, eq=False)
 class ArcLengthSchedule:
     """Which grid point of s each time step uses, and the s_check value that selected it.
@@ -142,7 +154,7 @@ def arc_length_schedule(
             checks = np.concatenate([[0.0], np.cumsum(increments[:-1])])
         index = nearest_grid_index(checks, grid_step, n_grid)
     else:
-        grid_speed = splines.speed(np.arange(n_grid) * grid_step)
+        grid_speed = splines.speed(np.arange(n_grid) * grid_step).tolist()
         checks = np.empty(n_loop)
         index = np.empty(n_loop, dtype=np.int64)
         s_check = 0.0
@@ -150,7 +162,7 @@ def arc_length_schedule(
         for i in range(n_loop):
             if advance_first:
                 s_check = s_check + grid_speed[current] * dt
-            current = int(nearest_grid_index(s_check, grid_step, n_grid))
+            current = _nearest_grid_index_scalar(s_check, grid_step, n_grid)
             checks[i] = s_check
             index[i] = current
             if not advance_first:

@@ -104,3 +104,21 @@ def test_variable_speed_advances_by_the_speed_at_the_selected_grid_point() -> No
 def test_invalid_inputs_are_rejected(waypoints: np.ndarray, speeds: object) -> None:
     with pytest.raises(ValueError):
         waypoint_trajectory(waypoints, speeds, dt=0.01, tf=1.0)
+
+
+def test_step_by_step_loop_and_vectorised_schedule_agree_bit_for_bit() -> None:
+    """The constant-speed shortcut (a cumulative sum) must reproduce the authors' loop exactly."""
+    import dataclasses
+
+    from auv_guidance import spiral_waypoints
+    from auv_guidance.waypoint_trajectory import arc_length_schedule
+
+    wp = spiral_waypoints()
+    sp = arc_length_splines(wp.position, wp.speed)
+    assert sp.constant_speed is not None
+    as_loop = dataclasses.replace(sp, constant_speed=None)
+    for advance_first in (False, True):
+        fast = arc_length_schedule(sp, 25_001, 0.005, advance_first=advance_first)
+        slow = arc_length_schedule(as_loop, 25_001, 0.005, advance_first=advance_first)
+        np.testing.assert_array_equal(fast.grid_index, slow.grid_index)
+        np.testing.assert_array_equal(fast.s_check, slow.s_check)
