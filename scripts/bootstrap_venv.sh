@@ -19,7 +19,7 @@ fi
 pip=("$venv/bin/python" -m pip --disable-pip-version-check -q)
 "${pip[@]}" install --upgrade pip
 "${pip[@]}" install -r "$repo/requirements-dev.txt"
-"${pip[@]}" install --no-deps -e "$repo/auv_msgs_py" -e "$repo/auv_sim" -e "$repo/auv_guidance" \
+"${pip[@]}" install --no-deps --config-settings editable_mode=compat -e "$repo/auv_msgs_py" -e "$repo/auv_sim" -e "$repo/auv_guidance" \
   -e "$repo/auv_control" -e "$repo/auv_eval"
 "$venv/bin/python" -c "import rclpy, auv_msgs_py, auv_sim, auv_guidance, auv_control, auv_eval"
 echo "$stamp" > "$stamp_file"

@@ -174,7 +174,7 @@ def share_file(package: str, relative: str) -> Path:
 
         try:
             candidates.append(Path(get_package_share_directory(package)) / relative)
-        except PackageNotFoundError:
+        except (PackageNotFoundError, OSError):  # OSError: AMENT_PREFIX_PATH unset (plain venv)
             pass
     except ImportError:
         pass
