@@ -67,7 +67,7 @@ def test_constant_step_and_sum() -> None:
     np.testing.assert_array_equal(SumDisturbance().wrench(1.0), np.zeros(6))
     config = build_dataclass(
         DisturbanceSetConfig,
-        {"wave_pulses": [{"amplitude": 0.4}], "constant": [{"wrench": 0.5}], "steps": [{"wrench": [1, 0, 0, 0, 0, 0], "t0": 1}]},
+        {"wave_pulses": [{"amplitude": 0.4}], "constant": [{"wrench": [0.5] * 6}], "steps": [{"wrench": [1, 0, 0, 0, 0, 0], "t0": 1}]},
     )
     built = SumDisturbance.from_config(config)
     np.testing.assert_allclose(built.wrench(0.5), np.full(6, 0.5))
