@@ -195,11 +195,17 @@ def textbook_xdot(v: Vehicle, x: np.ndarray, tau: np.ndarray, attitude: np.ndarr
 
 
 def test_fast_dynamics_equals_textbook_path(paper_auv: Vehicle) -> None:
-    heavy_offset = Vehicle(
+    from auv_sim.vehicle_params import InertiaParams
+
+    heavy_offset = Vehicle(  # W != B, r_G and r_B off every axis, products of inertia
         paper_auv.params.replace(
-            buoyancy=W + 4.0, center_of_gravity=(0.01, 0.02, 0.03), center_of_buoyancy=(-0.02, 0.01, -0.01)
+            buoyancy=W + 4.0,
+            center_of_gravity=(0.01, 0.02, 0.03),
+            center_of_buoyancy=(-0.02, 0.01, -0.01),
+            inertia=InertiaParams(Ixx=0.5, Iyy=3.9, Izz=4.0, Ixy=0.05, Ixz=-0.1, Iyz=0.02),
         )
     )
+    assert np.count_nonzero(heavy_offset.M) > np.count_nonzero(paper_auv.M)
     rng = np.random.default_rng(4)
     for v in (paper_auv, heavy_offset):
         for _ in range(200):
