@@ -1,0 +1,37 @@
+# Profile "paper": the authors' numerics and choices, to reproduce Tables I-III (MODEL.md sections 4-6).
+# Merged onto a scenario by `auv-experiment run|resolve --profile paper` (scenario < profile < CLI).
+#   - explicit Euler, dt = 0.005 s, controller every step, tf = 125 s (25 001 samples);
+#   - MRAFC with the authors' saved K_j* and P (auv_control/config/paper_gains.yaml; their LMI is
+#     infeasible and that solution only semidefinite, see MODEL.md 5.3: used as published);
+#   - zero velocity reference for every controller (x_ref = [eta_ref; 0]);
+#   - on the spiral, the authors' heading psi_ref = atan2(2.5 - x, y) evaluated at the vehicle's
+#     (LQR) or the reference model's (MRAC, MRAFC) position; on the regulation scenario the set
+#     point's own heading.
+profile: paper
+description: The authors' Euler integration, gains and reference choices (reproduction of Tables I-III).
+overlay:
+  simulation:
+    integrator: euler
+    dt: 0.005
+    control_period: 0.005
+    duration: 125.0
+  controller:
+    lqr:
+      reference: {velocity: zero}
+    mrac:
+      reference: {velocity: zero}
+    mrafc:
+      gains: paper
+      reference: {velocity: zero}
+by_trajectory_kind:
+  spiral:
+    trajectory: {heading: authors}
+    controller:
+      lqr: {reference: {heading: authors}}
+      mrac: {reference: {heading: authors}}
+      mrafc: {reference: {heading: authors}}
+  regulation:
+    controller:
+      lqr: {reference: {heading: guidance}}
+      mrac: {reference: {heading: guidance}}
+      mrafc: {reference: {heading: guidance}}

@@ -1,0 +1,34 @@
+# paper_noise: the noise scenario of Table III with OUR noise model: n_k = 0.15 N(0, 1), one draw per
+# step added to all six components of the measured pose, which the controller (and the authors'
+# heading rule) sees; the plant is noise-free. Seeded by simulation.seed (--seed). The authors'
+# variant, which produced the published table, is paper_noise_authors.
+name: paper_noise
+description: "Spiral with sensor noise k = 0.15 on the measured pose (Table III, our noise model)."
+vehicle: {file: paper_auv}          # auv_sim/config/paper_auv.yaml (MODEL.md sections 1-2)
+simulation:
+  integrator: euler                 # the profiles set integrator, dt, control_period and duration
+  dt: 0.005                         # s
+  control_period: 0.005             # s, controller every step
+  duration: 125.0                   # s, 25 001 samples
+  # eta0 = [2.5, -2.5, 0, 0, 0, 180 deg], nu0 = 0 for every controller (MODEL.md section 3)
+  initial_state: [2.5, -2.5, 0.0, 0.0, 0.0, 3.141592653589793, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+  seed: 0
+  time_mode: lockstep
+trajectory:                         # the paper's descending spiral (MODEL.md section 3)
+  kind: spiral
+  tf: 125.0                         # s, time scale of the one-turn spiral (independent of duration)
+  segments: 8
+  radius: 2.5                       # m
+  center: [2.5, 0.0]                # m, NED
+  depth: 10.0                       # m
+  speed: null                       # chord length / segment time (0.12246 m/s)
+  heading: authors                  # profile paper: authors; default: spline_tangent
+  grid_step: 0.001                  # m
+  advance_first: false
+controller:
+  name: mrafc                       # --controller lqr|mrac|mrafc|all overrides
+disturbance: []                     # none
+noise:                              # n_k = k N(0, 1), one draw per step added to all six eta components, seeded by simulation.seed
+  kind: paper
+  gain: 0.15
+  mode: sensor
