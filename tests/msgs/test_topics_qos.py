@@ -1,0 +1,136 @@
+"""Topic table and QoS profiles: unique valid names, resolvable standard types, remapping, profiles.
+
+Name validity is checked with rclpy's own validator; types against both the rosbags Jazzy
+typestore (the evaluator's view) and the installed rclpy message packages (the nodes' view).
+"""
+from __future__ import annotations
+
+import pytest
+
+import auv_msgs_py as am
+from auv_msgs_py import cdr
+from auv_msgs_py.topics import TOPICS
+
+PREFIXES = ["/auv", "", "/", "fleet/auv2", "/sim_1/"]
+
+
+def test_keys_and_names_unique():
+    assert len({s.key for s in TOPICS.values()}) == len(TOPICS)
+    for prefix in PREFIXES:
+        names = am.concrete_topics(prefix)  # raises on duplicates
+        assert len(names) == len(TOPICS) - 1 + len(am.THRUSTER_NAMES)
+
+
+@pytest.mark.parametrize("prefix", PREFIXES)
+def test_names_are_valid_ros_topic_names(prefix):
+    from rclpy.validate_full_topic_name import validate_full_topic_name
+
+    for name in am.concrete_topics(prefix):
+        assert validate_full_topic_name(name) is True, name
+
+
+def test_required_rows_and_types():
+    expected = {
+        "clock": "rosgraph_msgs/msg/Clock",
+        "odom_true": "nav_msgs/msg/Odometry",
+        "odom_measured": "nav_msgs/msg/Odometry",
+        "reference_state": "nav_msgs/msg/Odometry",
+        "reference_path": "nav_msgs/msg/Path",
+        "disturbance_wrench": "geometry_msgs/msg/WrenchStamped",
+        "commanded_wrench": "geometry_msgs/msg/WrenchStamped",
+        "thruster_forces": "std_msgs/msg/Float64MultiArray",
+        "thruster_cmd_thrust": "std_msgs/msg/Float64",
+        "thruster_forces_stamped": "sensor_msgs/msg/JointState",
+        "reference_model_state": "sensor_msgs/msg/JointState",
+        "membership_degrees": "sensor_msgs/msg/JointState",
+        "adaptive_gain_norms": "sensor_msgs/msg/JointState",
+        "diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
+    }
+    assert {k: TOPICS[k].msg_type for k in expected} == expected
+    assert TOPICS["reference_path"].qos == "latched"
+    assert TOPICS["commanded_wrench"].name.endswith("/thruster_manager/input_stamped")
+
+
+def test_every_type_resolves_in_rosbags_and_rclpy():
+    ts = cdr.jazzy_typestore()
+    for spec in TOPICS.values():
+        assert spec.msg_type in ts.fielddefs, spec.msg_type
+        cls = spec.msg_class()
+        assert cdr.ros_type_name(cls) == spec.msg_type
+        assert cdr.ros_type_name(cls()) == spec.msg_type
+
+
+def test_frames_of_the_table_follow_the_ned_convention():
+    for spec in TOPICS.values():
+        if spec.frame_id:
+            assert am.frame_convention(spec.frame_id) == "NED", spec.key
+        if spec.msg_type == "nav_msgs/msg/Odometry":
+            assert (spec.frame_id, spec.child_frame_id) == ("odom_ned", "base_link_frd")
+        if spec.msg_type == "geometry_msgs/msg/WrenchStamped":
+            assert spec.frame_id == "base_link_frd"
+
+
+def test_prefix_remapping():
+    assert am.topic_name("odom_true") == "/auv/odometry/true"
+    assert am.topic_name("odom_true", "fleet/auv2/") == "/fleet/auv2/odometry/true"
+    assert am.topic_name("odom_true", "") == "/odometry/true"
+    assert am.topic_name("clock", "/other") == "/clock"
+    assert am.topic_name("diagnostics", "/other") == "/diagnostics"
+    with pytest.raises(ValueError):
+        am.topic_name("odom_true", "/1bad")
+    with pytest.raises(ValueError):
+        am.topic_name("thruster_cmd_thrust")
+    with pytest.raises(KeyError):
+        am.topic_name("nope")
+
+
+def test_thruster_topics_follow_gz_naming():
+    assert am.thruster_cmd_topic("port") == "/auv/model/auv/joint/port_joint/cmd_thrust"
+    assert am.thruster_cmd_topic("port", prefix="") == "/model/auv/joint/port_joint/cmd_thrust"
+    assert am.thruster_cmd_topic("fore_v", model="rexrov", pattern="{prefix}/{model}/thrusters/{thruster}/input") \
+        == "/auv/rexrov/thrusters/fore_v/input"
+    topics = am.thruster_cmd_topics()
+    assert list(topics) == list(am.THRUSTER_NAMES) and len(set(topics.values())) == 6
+    with pytest.raises(ValueError):
+        am.thruster_cmd_topic("bad name")
+
+
+@pytest.mark.parametrize("key", sorted(am.QOS_SETTINGS))
+def test_qos_profiles_match_settings(key):
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, ReliabilityPolicy
+
+    s = am.qos_settings(key)
+    p = am.qos_profile(key)
+    assert p.depth == s.depth
+    assert p.history == {"keep_last": HistoryPolicy.KEEP_LAST, "keep_all": HistoryPolicy.KEEP_ALL}[s.history]
+    assert p.reliability == {"reliable": ReliabilityPolicy.RELIABLE,
+                             "best_effort": ReliabilityPolicy.BEST_EFFORT}[s.reliability]
+    assert p.durability == {"volatile": DurabilityPolicy.VOLATILE,
+                            "transient_local": DurabilityPolicy.TRANSIENT_LOCAL}[s.durability]
+    d = am.rosbag2_qos_dict(key)
+    assert (d["history"], d["depth"], d["reliability"], d["durability"]) == (s.history, s.depth, s.reliability,
+                                                                              s.durability)
+
+
+def test_named_profiles_match_ros_conventions():
+    from rclpy.qos import DurabilityPolicy, ReliabilityPolicy, qos_profile_sensor_data
+
+    sd = am.qos_profile("sensor_data")
+    assert (sd.reliability, sd.durability, sd.depth) == (qos_profile_sensor_data.reliability,
+                                                         qos_profile_sensor_data.durability,
+                                                         qos_profile_sensor_data.depth)
+    assert am.qos_profile("latched").durability == DurabilityPolicy.TRANSIENT_LOCAL
+    assert am.qos_profile("lockstep").reliability == ReliabilityPolicy.RELIABLE
+    # rclpy's TimeSource subscribes /clock best-effort depth 1; a reliable publisher is compatible.
+    assert am.qos_profile("clock").depth == 1
+    assert TOPICS["odom_true"].qos_key(realtime=True) == "sensor_data"
+    assert TOPICS["reference_path"].qos_key(realtime=True) == "latched"
+    with pytest.raises(KeyError):
+        am.qos_profile("fast")
+
+
+def test_rosbags_qos_matches_rosbag2_dict():
+    from rosbags.rosbag2.metadata import dump_qos_v9
+
+    for key in am.QOS_SETTINGS:
+        assert dump_qos_v9([am.rosbags_qos(key)]) == [am.rosbag2_qos_dict(key)]
