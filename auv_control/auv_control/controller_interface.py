@@ -49,10 +49,20 @@ class EulerClock:
         return min(max(t - t_prev, 0.0), self.max_step)
 
 
-def saturated_allocation(allocation: Any, tau_c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(f_sat, tau) = (clip(T^-1 tau_c), T f_sat) through ``vehicle.allocation`` (MODEL.md section 2)."""
-    f, tau = allocation.allocate_saturated(tau_c)
-    return np.asarray(f, dtype=float), np.asarray(tau, dtype=float)
+class SaturatedAllocation:
+    """(f_sat, tau) = (clip(T^-1 tau_c), T f_sat) with ``vehicle.allocation``'s matrices (MODEL.md
+    section 2); the same arithmetic as ``allocation.allocate_saturated``, minus its per-call
+    conversions (the matrices are read once)."""
+
+    def __init__(self, allocation: Any) -> None:
+        self.T = np.array(allocation.matrix, dtype=float)
+        self.T_inv = np.array(allocation.inverse, dtype=float)
+        self.upper = np.array(allocation.limits, dtype=float) * np.ones(self.T.shape[1])
+        self.lower = -self.upper
+
+    def __call__(self, tau_c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        f = np.minimum(np.maximum(self.T_inv @ tau_c, self.lower), self.upper)
+        return f, self.T @ f
 
 
 def check_inputs(x_meas: np.ndarray, eta_ref: np.ndarray, nu_ref: np.ndarray) -> None:
@@ -60,7 +70,7 @@ def check_inputs(x_meas: np.ndarray, eta_ref: np.ndarray, nu_ref: np.ndarray) ->
     if x_meas.shape != (12,) or eta_ref.shape != (6,) or nu_ref.shape != (6,):
         raise ValueError(f"expected x_meas (12,), eta_ref (6,), nu_ref (6,); got {x_meas.shape}, "
                          f"{eta_ref.shape}, {nu_ref.shape}")
-    if not math.isfinite(float(x_meas.sum() + eta_ref.sum() + nu_ref.sum())):
+    if not math.isfinite(x_meas @ x_meas + eta_ref @ eta_ref + nu_ref @ nu_ref):
         raise ValueError("controller inputs contain NaN or inf")
 
 
@@ -72,6 +82,7 @@ class Controller(abc.ABC):
     def __init__(self, vehicle: Any) -> None:
         self.vehicle = vehicle
         self.allocation = vehicle.allocation
+        self.saturate = SaturatedAllocation(vehicle.allocation)
 
     def reset(self, x0: np.ndarray) -> None:
         """Restart the law from state ``x0`` (12,); used at start and on a run-time switch."""
@@ -94,7 +105,7 @@ class Controller(abc.ABC):
         check_inputs(x_meas, eta_ref, nu_ref)
         tau_c, internals = self._update(float(t), x_meas, eta_ref, nu_ref,
                                         x_meas[:2] if heading_xy is None else heading_xy)
-        f, tau = saturated_allocation(self.allocation, tau_c)
+        f, tau = self.saturate(tau_c)
         return ControllerOutput(tau_c=tau_c, thrusts=f, tau=tau, internals=internals)
 
     @abc.abstractmethod

@@ -124,7 +124,7 @@ class MracController(Controller):
         u_m = x_ref[:6]
         u, e, rho = law.output(x_meas[:6], u_m)
         if self.config.compensator_input == "achieved":
-            u_comp = self.allocation.allocate_saturated(u)[1]
+            u_comp = self.saturate(u)[1]
         else:
             u_comp = u
         self._pending = law.derivatives(e, rho, u_m, u_comp)

@@ -23,6 +23,7 @@ from auv_control.memberships import yaw_memberships_deg
 from auv_control.reference_state import ReferenceOptions, reference_state
 
 _DEG = 180.0 / math.pi
+_K_L_SPLIT = np.array([0, 72])
 
 
 @dataclass(frozen=True)
@@ -92,7 +93,13 @@ def _normalized(psi: float) -> np.ndarray:
 
 
 class MrafcController(Controller):
-    """Model-reference adaptive fuzzy controller over the four yaw rules."""
+    """Model-reference adaptive fuzzy controller over the four yaw rules.
+
+    Implementation notes (exact rewrites, chosen for speed): with normalised memberships the
+    reference model's blend sum_i mu_i A_i - B sum_j mu_j K_j* - B [Kp Kd] equals
+    sum_i mu_i (A_i - B K_i* - B [Kp Kd]), precomputed per rule; the adaptive gains are stored as
+    deviations dK_j = K_j - K_j*, dL_j = L_j - I6 (what the internals report anyway).
+    """
 
     name = "mrafc"
 
@@ -109,62 +116,82 @@ class MrafcController(Controller):
             self.certificate = None
         self.gains = gains
         self.K_star = gains.K.copy()
-        self.reference_model = FuzzyReferenceModel(self.models.A, self.models.B, self.K_star,
-                                                   self.config.kp, self.config.kd)
-        self.BtP = self.models.B.T @ gains.P  # Bm^T P with Bm = B L*, L* = I6
+        n = self.n_rules = self.K_star.shape[0]
+        A, B = self.models.A, self.models.B
+        self.reference_model = FuzzyReferenceModel(A, B, self.K_star, self.config.kp, self.config.kd)
+        Kr = np.hstack([self.config.kp * np.eye(6), self.config.kd * np.eye(6)])
+        self._Kr = Kr  # r = -Kr (x_m - x_ref)
+        self._Am_flat = np.stack([A[i] - B @ self.K_star[i] - B @ Kr for i in range(n)]).reshape(n, 144)
+        # K_j and L_j side by side in one (n, 108) array: [K_j (72) | L_j (36)], row-major blocks
+        self._G_star = np.hstack([self.K_star.reshape(n, 72), np.tile(np.eye(6).ravel(), (n, 1))])
+        self.BtP = B.T @ gains.P  # Bm^T P with Bm = B L*, L* = I6
         self.rotate_error = gains.P_frame == "vehicle_parallel"
         self.clock = EulerClock(self.config.period, self.config.max_step)
-        n = self.K_star.shape[0]
-        self._eye_L = np.broadcast_to(np.eye(6), (n, 6, 6)).copy()
         self._reset(np.zeros(12))
 
+    # adaptive gains as full matrices (for inspection and tests)
+    @property
+    def K(self) -> np.ndarray:
+        return self._G[:, :72].reshape(self.n_rules, 6, 12).copy()
+
+    @property
+    def L(self) -> np.ndarray:
+        return self._G[:, 72:].reshape(self.n_rules, 6, 6).copy()
+
     def _reset(self, x0: np.ndarray) -> None:
+        n = self.n_rules
         self.x_m = x0.copy()
-        self.K = self.K_star.copy()
-        self.L = self._eye_L.copy()
-        self.sgn = np.ones(self.K.shape[0])
+        self._G = self._G_star.copy()
+        self._K_dev_norm = np.zeros(n)
+        self._L_dev_norm = np.zeros(n)
+        self.sgn = np.ones(n)
         self.clock.reset()
         self._pending: tuple[np.ndarray, np.ndarray | None, np.ndarray | None] | None = None
+
+    def _integrate(self, h: float) -> None:
+        xm_dot, w, G_dir = self._pending  # type: ignore[misc]
+        self.x_m = self.x_m + h * xm_dot
+        if w is not None:
+            self._G += (h * w)[:, None] * G_dir
+            dev = self._G - self._G_star
+            sq = np.add.reduceat(dev * dev, _K_L_SPLIT, axis=1)  # (n, 2): ||dK_j||^2, ||dL_j||^2
+            norms = np.sqrt(sq)
+            self._K_dev_norm = norms[:, 0]
+            self._L_dev_norm = norms[:, 1]
+            if sq[:, 1].max() >= 1.0:  # ||L_j - I||_F < 1 guarantees L_j > 0 (Weyl): no check needed
+                self.sgn = definiteness_signs(self.L, self.sgn)
+            elif self.sgn.min() < 0.0:
+                self.sgn = np.ones(self.n_rules)
 
     def _update(self, t: float, x_meas: np.ndarray, eta_ref: np.ndarray, nu_ref: np.ndarray,
                 heading_xy: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         h = self.clock.step(t)
         if self._pending is not None and h > 0.0:
-            xm_dot, K_dot, L_dot = self._pending
-            self.x_m = self.x_m + h * xm_dot
-            if K_dot is not None:
-                self.K += h * K_dot
-                self.L += h * L_dot
-                self.sgn = definiteness_signs(self.L, self.sgn)
+            self._integrate(h)
         x_m = self.x_m
         x_ref = reference_state(eta_ref, nu_ref, self.config.reference, x_m[:2])
         mu_m = _normalized(float(x_m[5]))
         e_m = x_m - x_ref
-        r = self.reference_model.command(e_m)
-        xm_dot = self.reference_model.derivative(e_m, mu_m, r)
+        r = self._Kr @ (-e_m)
+        xm_dot = (mu_m @ self._Am_flat).reshape(12, 12) @ e_m
         ex = x_meas - x_ref
-        n = self.K.shape[0]
-        K_mix = (mu_m @ self.K.reshape(n, 72)).reshape(6, 12)
-        L_mix = (mu_m @ self.L.reshape(n, 36)).reshape(6, 6)
-        tau_c = L_mix @ r - K_mix @ ex
+        G_mix = mu_m @ self._G
+        tau_c = G_mix[72:].reshape(6, 6) @ r - G_mix[:72].reshape(6, 12) @ ex  # eq. 34
         mu_p = _normalized(float(x_meas[5]))
-        K_dot = L_dot = None
+        w = G_dir = None
         if self.config.adaptation_gain != 0.0:
             e = x_meas - x_m
             if self.rotate_error:
                 c, s = math.cos(x_meas[5]), math.sin(x_meas[5])
                 e = e.copy()
                 e[0], e[1] = c * e[0] + s * e[1], -s * e[0] + c * e[1]
-            v = self.BtP @ e
-            w = (self.config.adaptation_gain * mu_p * self.sgn)[:, None, None]
-            K_dot = w * np.outer(v, ex)
-            L_dot = -w * np.outer(v, r)
-        self._pending = (xm_dot, K_dot, L_dot)
-        dK = self.K - self.K_star
-        dL = self.L - self._eye_L
+            v = (self.BtP @ e)[:, None]
+            w = (self.config.adaptation_gain * self.sgn) * mu_p
+            # eq. 37-38: K_j' = w_j Bm^T P e (x - x_ref)^T, L_j' = -w_j Bm^T P e r^T
+            G_dir = np.concatenate(((v * ex).ravel(), (v * -r).ravel()))
+        self._pending = (xm_dot, w, G_dir)
         internals = {
             "x_ref": x_ref, "x_m": x_m, "r": r, "mu_model": mu_m, "mu_plant": mu_p,
-            "K_dev_norm": np.sqrt((dK * dK).sum(axis=(1, 2))), "L_dev_norm": np.sqrt((dL * dL).sum(axis=(1, 2))),
-            "sgn": self.sgn.copy(),
+            "K_dev_norm": self._K_dev_norm, "L_dev_norm": self._L_dev_norm, "sgn": self.sgn,
         }
         return tau_c, internals
