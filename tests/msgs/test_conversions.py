@@ -11,7 +11,6 @@ import numpy as np
 import pytest
 
 import auv_msgs_py as am
-from auv_msgs_py import conversions as cv
 
 PI = math.pi
 EPS = np.finfo(np.float64).eps
