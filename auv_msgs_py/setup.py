@@ -14,7 +14,7 @@ setup(
         (f"share/{PACKAGE}", ["package.xml"]),
         (f"share/{PACKAGE}/config", glob("config/*.yaml")),
     ],
-    install_requires=['numpy'],
+    install_requires=['numpy', 'pyyaml', 'rosbags'],
     zip_safe=True,
     description="Message contract of the auv-mrafc suite: topic table, QoS profiles, numpy-to-message conversion and NED/FRD to ENU/FLU frames.",
     license="Apache-2.0",
