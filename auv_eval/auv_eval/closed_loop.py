@@ -10,6 +10,7 @@ J(eta) and g(eta), so it acts as process noise).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any, Callable, Literal
 
@@ -35,6 +36,7 @@ class ClosedLoopResult:
     internals: dict[str, np.ndarray] = field(default_factory=dict)  # (n, ...) per controller key
     x_final: np.ndarray = field(default_factory=lambda: np.zeros(12))  # state at t_n
     noise_mode: str = "sensor"
+    diverged_at: int | None = None  # first step whose state or command was not finite (logs end there)
 
 
 @dataclass
@@ -96,7 +98,9 @@ def run_closed_loop(plant: Any, controller: Any, reference: Any, x0: np.ndarray,
                     on_progress: Callable[[int, int], None] | None = None,
                     reset_controller: bool = True) -> ClosedLoopResult:
     """Run ``n_steps`` control steps from x0 (the paper profile: dt 0.005, n_steps 25 001 = all samples
-    t_0 .. t_125). ``on_progress(k, n_steps)`` is called every 1000 steps and at the end."""
+    t_0 .. t_125). ``on_progress(k, n_steps)`` is called every 1000 steps and at the end. If the state
+    or the controller's demand stops being finite (a diverged law), the run stops there: the logs are
+    truncated to the finite steps and ``diverged_at`` names the step."""
     if noise_mode not in ("sensor", "authors"):
         raise ValueError(f"noise_mode must be 'sensor' or 'authors', got {noise_mode!r}")
     if n_steps < 1:
@@ -115,13 +119,21 @@ def run_closed_loop(plant: Any, controller: Any, reference: Any, x0: np.ndarray,
     t_log = np.zeros(n)
     internals: dict[str, np.ndarray] = {}
     last_meas: np.ndarray | None = None
+    diverged_at: int | None = None
     for k in range(n):
         t = step_time(k, dt_ns)
+        if not math.isfinite(x @ x):
+            diverged_at = k
+            break
         m = measure(noise, k, x, noise_mode, last_meas)
         last_meas = m.x_feedback if noise_mode == "sensor" else None
         eta_ref, nu_ref = reference_sample(reference, k)
         tau_ext = external_wrench(disturbance, k, dt_ns)
-        out = control_step(controller, t, m, eta_ref, nu_ref)
+        with np.errstate(over="ignore", invalid="ignore"):
+            out = control_step(controller, t, m, eta_ref, nu_ref)
+        if not math.isfinite(out.tau_c @ out.tau_c):
+            diverged_at = k
+            break
         t_log[k] = t
         logs["x_true"][k] = x
         logs["x_meas"][k] = m.x_feedback
@@ -138,4 +150,9 @@ def run_closed_loop(plant: Any, controller: Any, reference: Any, x0: np.ndarray,
         x = plant_step(plant, x, out.thrusts, dt_step, tau_ext, m)
         if on_progress is not None and (k % 1000 == 0 or k == n - 1):
             on_progress(k, n)
-    return ClosedLoopResult(t=t_log, internals=internals, x_final=x, noise_mode=noise_mode, **logs)
+    if diverged_at is not None:
+        t_log = t_log[:diverged_at]
+        logs = {key: v[:diverged_at] for key, v in logs.items()}
+        internals = {key: v[:diverged_at] for key, v in internals.items()}
+    return ClosedLoopResult(t=t_log, internals=internals, x_final=x, noise_mode=noise_mode,
+                            diverged_at=diverged_at, **logs)
