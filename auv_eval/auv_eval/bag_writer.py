@@ -1,0 +1,313 @@
+"""Write an in-process run as a rosbag2 MCAP bag (rosbags Writer, metadata version 9) with the suite's
+topic table, so the offline evaluator reads runner bags and DDS-recorder bags the same way.
+
+Messages are built from rclpy classes by auv_msgs_py.conversions and serialized with
+rclpy.serialization.serialize_message, then re-encoded canonically (auv_msgs_py.cdr.canonical_cdr:
+Fast-CDR leaves alignment padding uninitialised, so raw bytes can differ between processes while
+the values agree). One message per topic per sample k, header.stamp = bag time = t_k = k dt_ns
+(simulated time); the reference path once, at t_0. Controller internals go to their topics only
+when the controller provides them.
+"""
+from __future__ import annotations
+
+import os
+import shutil
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Iterable, Mapping
+
+import numpy as np
+from numpy.typing import NDArray
+
+from auv_msgs_py import conversions as conv
+from auv_msgs_py.cdr import canonical_cdr, jazzy_typestore
+from auv_msgs_py.frames import BODY_FRAME_FRD, WORLD_FRAME_NED
+from auv_msgs_py.qos import rosbags_qos
+from auv_msgs_py.topics import DEFAULT_PREFIX, TOPICS, TopicSpec, thruster_cmd_topics
+from auv_msgs_py.vector_layouts import (
+    ETA_LABELS,
+    MEMBERSHIP_LABELS,
+    REFERENCE_MODEL_LABELS,
+    THRUSTER_NAMES,
+    prefixed_labels,
+)
+
+#: Message types whose rclpy CDR bytes carry no alignment padding (no strings or sequences before an
+#: aligned field): their raw bytes are already canonical, so the re-encoding is skipped.
+_PADDING_FREE_TYPES = frozenset({"rosgraph_msgs/msg/Clock", "std_msgs/msg/Float64"})
+#: At most this many poses in the reference path message (nav_msgs/Path, subsampled, ends kept).
+PATH_MAX_POSES = 1000
+#: Name of the diagnostic status the runner writes per sample.
+DIAGNOSTIC_NAME = "auv_experiment"
+
+ProgressCallback = Callable[[int, int], None]
+
+
+@dataclass(frozen=True)
+class LabelledSeries:
+    """A labelled vector per sample for a JointState topic: labels (m,), values (n, m), frame id."""
+
+    labels: tuple[str, ...]
+    values: NDArray[np.float64]
+    frame_id: str = ""
+
+
+@dataclass(frozen=True)
+class RunRecord:
+    """Everything a run bag holds, as plain arrays over samples k = 0 .. N (first axis).
+
+    x_meas is the measured odometry (what the noise injector publishes); tau_c the demanded wrench,
+    thrusts the saturated forces, tau_ext the disturbance wrench. ``internals`` maps a topic key
+    (reference_model_state, membership_degrees, adaptive_gain_norms) to its labelled series.
+    """
+
+    t_ns: NDArray[np.int64]
+    x_true: NDArray[np.float64]
+    x_meas: NDArray[np.float64]
+    eta_ref: NDArray[np.float64]
+    nu_ref: NDArray[np.float64]
+    tau_c: NDArray[np.float64]
+    thrusts: NDArray[np.float64]
+    tau_ext: NDArray[np.float64]
+    path_eta: NDArray[np.float64]
+    path_t_ns: NDArray[np.int64]
+    controller: str = ""
+    thruster_names: tuple[str, ...] = THRUSTER_NAMES
+    internals: Mapping[str, LabelledSeries] = field(default_factory=dict)
+    diverged_from: int | None = None  # first sample index flagged as diverged (diagnostics ERROR)
+
+    def __post_init__(self) -> None:
+        n = self.t_ns.shape[0]
+        for name, cols in (("x_true", 12), ("x_meas", 12), ("eta_ref", 6), ("nu_ref", 6), ("tau_c", 6),
+                           ("tau_ext", 6)):
+            a = getattr(self, name)
+            if a.shape != (n, cols):
+                raise ValueError(f"RunRecord.{name} must be ({n}, {cols}), got {a.shape}")
+        if self.thrusts.shape != (n, len(self.thruster_names)):
+            raise ValueError(f"RunRecord.thrusts must be ({n}, {len(self.thruster_names)}), got {self.thrusts.shape}")
+        for key, s in self.internals.items():
+            if key not in INTERNAL_TOPIC_KEYS:
+                raise ValueError(f"internals key {key!r} is not one of {INTERNAL_TOPIC_KEYS}")
+            if s.values.shape != (n, len(s.labels)):
+                raise ValueError(f"internals[{key!r}] must be ({n}, {len(s.labels)}), got {s.values.shape}")
+
+    @property
+    def samples(self) -> int:
+        return int(self.t_ns.shape[0])
+
+
+#: Topics fed by controller internals (present only when the controller provides them).
+INTERNAL_TOPIC_KEYS: tuple[str, ...] = ("reference_model_state", "membership_degrees", "adaptive_gain_norms")
+#: Per-sample topics every run has, in write order after /clock.
+_CORE_KEYS: tuple[str, ...] = (
+    "odom_true", "odom_measured", "reference_state", "disturbance_wrench", "commanded_wrench",
+    "thruster_forces", "thruster_forces_stamped", "thruster_cmd_thrust",
+)
+
+
+def controller_internal_series(controller: str, internals: Mapping[str, np.ndarray]) -> dict[str, LabelledSeries]:
+    """Map a controller's logged internals (closed_loop result, (n, ...) arrays) onto the internal topics.
+
+    MRAFC: x_m (12, labels x_m.<state>), memberships of the model's yaw (mu_1..mu_4, used by the
+    control law, eq. 34) and of the measured yaw (plant.mu_*, adaptive law, eq. 37-38), the norms
+    |K_j - K_j*| and |L_j - I| per rule. MRAC: x_m = [y_m; y_m'] (labels y_m.<eta>, y_m_dot.<eta>)
+    and |K_I|. LQR: none.
+    """
+    out: dict[str, LabelledSeries] = {}
+    x_m = internals.get("x_m")
+    if x_m is not None:
+        x_m = np.asarray(x_m, dtype=np.float64).reshape(len(x_m), -1)
+        if controller == "mrac" and x_m.shape[1] == 12:
+            labels = prefixed_labels("y_m.", ETA_LABELS) + prefixed_labels("y_m_dot.", ETA_LABELS)
+        elif x_m.shape[1] == len(REFERENCE_MODEL_LABELS):
+            labels = REFERENCE_MODEL_LABELS
+        else:
+            labels = tuple(f"x_m.{i}" for i in range(x_m.shape[1]))
+        out["reference_model_state"] = LabelledSeries(labels, x_m, WORLD_FRAME_NED)
+    mu_parts: list[tuple[tuple[str, ...], np.ndarray]] = []
+    for key, prefix in (("mu_model", ""), ("mu_plant", "plant.")):
+        if key in internals:
+            v = np.asarray(internals[key], dtype=np.float64).reshape(len(internals[key]), -1)
+            labels = prefixed_labels(prefix, MEMBERSHIP_LABELS[: v.shape[1]]) if v.shape[1] <= 4 else \
+                tuple(f"{prefix}mu_{i + 1}" for i in range(v.shape[1]))
+            mu_parts.append((labels, v))
+    if mu_parts:
+        out["membership_degrees"] = LabelledSeries(
+            tuple(lab for labels, _ in mu_parts for lab in labels), np.hstack([v for _, v in mu_parts]))
+    norm_parts: list[tuple[tuple[str, ...], np.ndarray]] = []
+    for key in sorted(k for k in internals if k.endswith("_norm")):
+        v = np.asarray(internals[key], dtype=np.float64).reshape(len(internals[key]), -1)
+        labels = (key,) if v.shape[1] == 1 else tuple(f"{key}.{i + 1}" for i in range(v.shape[1]))
+        norm_parts.append((labels, v))
+    if norm_parts:
+        out["adaptive_gain_norms"] = LabelledSeries(
+            tuple(lab for labels, _ in norm_parts for lab in labels), np.hstack([v for _, v in norm_parts]))
+    return out
+
+
+@dataclass(frozen=True)
+class BagStats:
+    """What a bag write produced: message counts per topic, wall time and size."""
+
+    path: Path
+    messages: int
+    per_topic: dict[str, int]
+    seconds: float
+    bytes: int
+
+    @property
+    def messages_per_second(self) -> float:
+        return self.messages / self.seconds if self.seconds > 0 else float("inf")
+
+
+class _Serializer:
+    """rclpy serialization plus canonical re-encoding (skipped for padding-free types)."""
+
+    def __init__(self) -> None:
+        from rclpy.serialization import serialize_message
+
+        self._serialize = serialize_message
+
+    def __call__(self, msg: Any, msg_type: str) -> bytes:
+        raw = self._serialize(msg)
+        if msg_type in _PADDING_FREE_TYPES:
+            return bytes(raw)
+        return canonical_cdr(raw, msg_type)
+
+
+def _diagnostics(stamp_ns: int, controller: str, k: int, diverged: bool) -> Any:
+    level = conv.DIAGNOSTIC_ERROR if diverged else conv.DIAGNOSTIC_OK
+    message = "diverged" if diverged else "running"
+    status = conv.diagnostic_status(DIAGNOSTIC_NAME, level, message, {"controller": controller, "step": k})
+    return conv.diagnostic_array(stamp_ns, [status])
+
+
+def bag_topic_names(record: RunRecord, prefix: str = DEFAULT_PREFIX) -> dict[str, str]:
+    """{concrete topic name: topic key} of everything ``write_run_bag`` writes for ``record``."""
+    names: dict[str, str] = {TOPICS["clock"].resolve(prefix): "clock",
+                             TOPICS["reference_path"].resolve(prefix): "reference_path"}
+    for key in _CORE_KEYS:
+        if key == "thruster_cmd_thrust":
+            for topic in thruster_cmd_topics(record.thruster_names, prefix).values():
+                names[topic] = key
+        else:
+            names[TOPICS[key].resolve(prefix)] = key
+    for key in INTERNAL_TOPIC_KEYS:
+        if key in record.internals:
+            names[TOPICS[key].resolve(prefix)] = key
+    names[TOPICS["diagnostics"].resolve(prefix)] = "diagnostics"
+    return names
+
+
+def _remove_previous_bag(path: Path) -> None:
+    """Remove an earlier bag at ``path`` (only a directory that is a rosbag2 bag or empty)."""
+    if not path.exists():
+        return
+    if path.is_dir() and ((path / "metadata.yaml").exists() or not any(path.iterdir())):
+        shutil.rmtree(path)
+        return
+    raise FileExistsError(f"{path} exists and is not a rosbag2 bag; refusing to overwrite it")
+
+
+def write_run_bag(
+    path: str | os.PathLike[str],
+    record: RunRecord,
+    *,
+    prefix: str = DEFAULT_PREFIX,
+    overwrite: bool = True,
+    on_progress: ProgressCallback | None = None,
+    progress_every: int = 2500,
+) -> BagStats:
+    """Write ``record`` as an MCAP bag at directory ``path`` (rosbag2 metadata version 9).
+
+    ``on_progress(k, n)`` is called every ``progress_every`` samples and at the end.
+    """
+    from rosbags.rosbag2 import StoragePlugin, Writer
+
+    bag = Path(path)
+    if overwrite:
+        _remove_previous_bag(bag)
+    bag.parent.mkdir(parents=True, exist_ok=True)
+    typestore = jazzy_typestore()
+    ser = _Serializer()
+    started = time.perf_counter()
+    counts: dict[str, int] = {}
+    n = record.samples
+    with Writer(bag, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+        conns: dict[str, Any] = {}
+
+        def connection(topic: str, spec: TopicSpec) -> Any:
+            if topic not in conns:
+                conns[topic] = writer.add_connection(topic, spec.msg_type, typestore=typestore,
+                                                     offered_qos_profiles=[rosbags_qos(spec.qos_key())])
+                counts[topic] = 0
+            return conns[topic]
+
+        def put(topic: str, key: str, msg: Any, stamp_ns: int) -> None:
+            spec = TOPICS[key]
+            writer.write(connection(topic, spec), stamp_ns, ser(msg, spec.msg_type))
+            counts[topic] += 1
+
+        t_clock = TOPICS["clock"].resolve(prefix)
+        t_true = TOPICS["odom_true"].resolve(prefix)
+        t_meas = TOPICS["odom_measured"].resolve(prefix)
+        t_ref = TOPICS["reference_state"].resolve(prefix)
+        t_path = TOPICS["reference_path"].resolve(prefix)
+        t_dist = TOPICS["disturbance_wrench"].resolve(prefix)
+        t_cmd = TOPICS["commanded_wrench"].resolve(prefix)
+        t_thr = TOPICS["thruster_forces"].resolve(prefix)
+        t_thr_st = TOPICS["thruster_forces_stamped"].resolve(prefix)
+        t_each = list(thruster_cmd_topics(record.thruster_names, prefix).values())
+        t_diag = TOPICS["diagnostics"].resolve(prefix)
+        internal_topics = [(key, TOPICS[key].resolve(prefix), record.internals[key])
+                           for key in INTERNAL_TOPIC_KEYS if key in record.internals]
+        spec_true, spec_meas, spec_ref = TOPICS["odom_true"], TOPICS["odom_measured"], TOPICS["reference_state"]
+        names = record.thruster_names
+        t_list = [int(v) for v in record.t_ns.tolist()]
+        for k, stamp in enumerate(t_list):
+            put(t_clock, "clock", conv.ns_to_clock(stamp), stamp)
+            if k == 0:
+                path_msg = conv.eta_samples_to_path(record.path_eta, record.path_t_ns, header_stamp_ns=stamp,
+                                                    max_poses=PATH_MAX_POSES)
+                put(t_path, "reference_path", path_msg, stamp)
+            put(t_true, "odom_true", conv.state_to_odometry(record.x_true[k], stamp, frame_id=spec_true.frame_id,
+                                                            child_frame_id=spec_true.child_frame_id), stamp)
+            put(t_meas, "odom_measured", conv.state_to_odometry(record.x_meas[k], stamp, frame_id=spec_meas.frame_id,
+                                                                child_frame_id=spec_meas.child_frame_id), stamp)
+            put(t_ref, "reference_state", conv.reference_to_odometry(record.eta_ref[k], record.nu_ref[k], stamp,
+                                                                     frame_id=spec_ref.frame_id,
+                                                                     child_frame_id=spec_ref.child_frame_id), stamp)
+            put(t_dist, "disturbance_wrench", conv.wrench_to_wrench_stamped(record.tau_ext[k], stamp,
+                                                                            frame_id=BODY_FRAME_FRD), stamp)
+            put(t_cmd, "commanded_wrench", conv.wrench_to_wrench_stamped(record.tau_c[k], stamp,
+                                                                         frame_id=BODY_FRAME_FRD), stamp)
+            f = record.thrusts[k]
+            put(t_thr, "thruster_forces", conv.thrusts_to_float64_multi_array(f, names), stamp)
+            put(t_thr_st, "thruster_forces_stamped", conv.thrusts_to_joint_state(f, stamp, names), stamp)
+            for topic, value in zip(t_each, f.tolist()):
+                put(topic, "thruster_cmd_thrust", conv.thrust_to_float64(value), stamp)
+            for key, topic, series in internal_topics:
+                put(topic, key, conv.labelled_vector_to_joint_state(series.labels, series.values[k], stamp,
+                                                                    frame_id=series.frame_id), stamp)
+            diverged = record.diverged_from is not None and k >= record.diverged_from
+            put(t_diag, "diagnostics", _diagnostics(stamp, record.controller, k, diverged), stamp)
+            if on_progress is not None and (k % progress_every == 0 or k == n - 1):
+                on_progress(k + 1, n)
+    seconds = time.perf_counter() - started
+    size = sum(p.stat().st_size for p in bag.rglob("*") if p.is_file())
+    return BagStats(bag, sum(counts.values()), counts, seconds, size)
+
+
+def expected_topic_types(topics: Iterable[str], prefix: str = DEFAULT_PREFIX) -> dict[str, str]:
+    """{topic: message type} for concrete topic names of the table (per-thruster names included)."""
+    from auv_msgs_py.topics import concrete_topics
+
+    table = concrete_topics(prefix)
+    return {t: table[t].msg_type for t in topics}
+
+
+__all__ = [
+    "BagStats", "INTERNAL_TOPIC_KEYS", "LabelledSeries", "PATH_MAX_POSES", "RunRecord", "bag_topic_names",
+    "controller_internal_series", "expected_topic_types", "write_run_bag",
+]

@@ -1,0 +1,123 @@
+"""``auv-experiment``: run scenarios in process (deterministic), resolve scenario files for the nodes, list scenarios.
+
+  auv-experiment run --scenario NAME|FILE.yaml --controller lqr|mrac|mrafc|all --profile paper|default
+                     --out DIR [--seed N] [--duration S] [--no-bag]
+  auv-experiment resolve --scenario NAME|FILE.yaml --profile paper|default [--controller C] [--seed N]
+                     [--duration S] --out FILE
+  auv-experiment list
+
+Configuration errors (unknown scenario, bad field) print one line on stderr and exit with status 2.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Sequence
+
+from auv_control.certificate import CertificateError
+from auv_msgs_py.config_loading import ConfigError
+
+EXIT_CONFIG_ERROR = 2
+EXIT_RUN_ERROR = 1
+CONTROLLER_CHOICES = ("lqr", "mrac", "mrafc", "all")
+PROFILE_CHOICES = ("paper", "default")
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse whose usage errors are one line on stderr and exit status 2 (like ConfigError)."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        print(f"{self.prog}: error: {message}", file=sys.stderr)
+        raise SystemExit(EXIT_CONFIG_ERROR)
+
+
+def _scenario_arguments(p: argparse.ArgumentParser, controller_choices: Sequence[str]) -> None:
+    p.add_argument("--scenario", required=True, help="scenario name (see `list`) or path to a YAML file")
+    p.add_argument("--profile", choices=PROFILE_CHOICES, default="default",
+                   help="overlay: paper (authors' numerics, reproduction) or default (ours); default: %(default)s")
+    p.add_argument("--controller", choices=controller_choices, default=None,
+                   help="controller to run (default: the scenario's controller.name)")
+    p.add_argument("--seed", type=int, default=None, help="override simulation.seed (noise draws)")
+    p.add_argument("--duration", type=float, default=None, help="override simulation.duration (s)")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="auv-experiment", description=__doc__.split("\n\n")[0])
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    run = sub.add_parser("run", help="run a scenario in process; writes DIR/scenario.yaml and DIR/<controller>/")
+    _scenario_arguments(run, CONTROLLER_CHOICES)
+    run.add_argument("--out", required=True, type=Path, help="output directory")
+    run.add_argument("--no-bag", action="store_true", help="skip the bag (metrics.json only)")
+    run.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    res = sub.add_parser("resolve", help="write the resolved scenario file (what the nodes read)")
+    _scenario_arguments(res, CONTROLLER_CHOICES[:-1])
+    res.add_argument("--out", required=True, type=Path, help="resolved scenario file to write")
+    sub.add_parser("list", help="list the shipped scenarios")
+    return parser
+
+
+def _overrides(args: argparse.Namespace, controller: str | None):  # -> Overrides
+    from .scenario import Overrides
+
+    return Overrides(seed=args.seed, duration=args.duration, controller=controller)
+
+
+def _cmd_list() -> int:
+    from .scenario import list_scenarios, resolve_scenario
+
+    for name in list_scenarios():
+        desc = resolve_scenario(name).description
+        print(f"{name:24s} {desc}")
+    return 0
+
+
+def _cmd_resolve(args: argparse.Namespace) -> int:
+    from .scenario import resolve_scenario, write_resolved
+
+    sc = resolve_scenario(args.scenario, args.profile, _overrides(args, args.controller))
+    write_resolved(sc, args.out)
+    print(str(args.out))
+    return 0
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from .experiment import run_experiment, stderr_progress
+    from .scenario import resolve_scenario
+    from .scenario_sections import CONTROLLER_NAMES
+
+    single = None if args.controller in (None, "all") else args.controller
+    sc = resolve_scenario(args.scenario, args.profile, _overrides(args, single))
+    controllers = list(CONTROLLER_NAMES) if args.controller == "all" else [sc.controller.name]
+    runs = run_experiment(sc, controllers, args.out, write_bag=not args.no_bag,
+                          progress=None if args.quiet else stderr_progress)
+    summary = {r.controller: {"rms": r.metrics["rms"], "diverged": r.metrics["diverged"],
+                              "saturation_fraction": r.metrics["saturation_fraction"],
+                              "dir": str(r.out_dir)} for r in runs}
+    print(json.dumps({"scenario": sc.name, "profile": args.profile, "out": str(args.out), "runs": summary}, indent=2))
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``auv-experiment``; returns the exit status (2 for configuration errors)."""
+    args = build_parser().parse_args(argv)
+    try:
+        if args.command == "list":
+            return _cmd_list()
+        if args.command == "resolve":
+            return _cmd_resolve(args)
+        return _cmd_run(args)
+    except ConfigError as exc:
+        print(f"auv-experiment: error: {exc}", file=sys.stderr)
+        return EXIT_CONFIG_ERROR
+    except (FileExistsError, PermissionError, IsADirectoryError, NotADirectoryError) as exc:
+        print(f"auv-experiment: error: {exc}", file=sys.stderr)
+        return EXIT_CONFIG_ERROR
+    except CertificateError as exc:  # the LMI gains failed their numpy check: refuse to run on them
+        print(f"auv-experiment: error: MRAFC gains rejected: {exc}", file=sys.stderr)
+        return EXIT_RUN_ERROR
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
