@@ -126,8 +126,11 @@ def _vp_synthesis(A0: np.ndarray, B: np.ndarray, alpha: float,
     cons = [X >> np.eye(12), _le0(lyap, 0.0),
             cp.bmat([[k * np.eye(6), M], [M.T, X]]) >> 0]
     prob = cp.Problem(cp.Minimize(k if gain_bound is None else cp.trace(X)), cons)
-    prob.solve(solver=SOLVER)
-    if X.value is None or M.value is None:
+    try:
+        prob.solve(solver=SOLVER)
+    except cp.error.SolverError as exc:
+        return f"solver_error: {exc}", None, None, float("nan")
+    if prob.status not in ("optimal", "optimal_inaccurate") or X.value is None or M.value is None:
         return str(prob.status), None, None, float("nan")
     Xv = 0.5 * (X.value + X.value.T)
     kv = float(k.value) if gain_bound is None else float(k)

@@ -122,7 +122,7 @@ def run_closed_loop(plant: Any, controller: Any, reference: Any, x0: np.ndarray,
     diverged_at: int | None = None
     for k in range(n):
         t = step_time(k, dt_ns)
-        if not math.isfinite(x @ x):
+        if not np.isfinite(x).all():
             diverged_at = k
             break
         m = measure(noise, k, x, noise_mode, last_meas)
@@ -131,7 +131,7 @@ def run_closed_loop(plant: Any, controller: Any, reference: Any, x0: np.ndarray,
         tau_ext = external_wrench(disturbance, k, dt_ns)
         with np.errstate(over="ignore", invalid="ignore"):
             out = control_step(controller, t, m, eta_ref, nu_ref)
-        if not math.isfinite(out.tau_c @ out.tau_c):
+        if not np.isfinite(out.tau_c).all():
             diverged_at = k
             break
         t_log[k] = t

@@ -1,0 +1,61 @@
+"""The in-process closed loop (auv_eval.closed_loop): step order and noise modes (MODEL.md 4)."""
+from __future__ import annotations
+
+import numpy as np
+
+from auv_sim import PaperNoiseConfig, PaperSensorNoise, Plant, WavePulse, WavePulseConfig
+from auv_guidance import paper_initial_state, paper_spiral
+from auv_control.controller_factory import make_controller
+from auv_eval.closed_loop import run_closed_loop
+
+
+def test_step_order(vehicle):
+    ref = paper_spiral(tf=20.0)
+    plant = Plant(vehicle, "euler")
+    dist = WavePulse(WavePulseConfig(t_on=0.5, t_off=1.5))
+    c = make_controller("mrafc", vehicle)
+    n = 400
+    res = run_closed_loop(plant, c, ref, paper_initial_state(), 0.005, n, disturbance=dist)
+    assert res.x_true.shape == (n, 12) and res.internals["x_m"].shape == (n, 12)
+    np.testing.assert_array_equal(res.x_true[0], paper_initial_state())
+    np.testing.assert_allclose(res.t, np.arange(n) * 0.005, atol=1e-12)
+    for k in (0, 150, 399):
+        np.testing.assert_array_equal(res.tau_ext[k], dist.wrench_at_ns(k * 5_000_000))
+        np.testing.assert_array_equal(res.eta_ref[k], ref.eta[k])
+        nxt = plant.step(res.x_true[k], res.thrusts[k], 0.005, tau_ext=res.tau_ext[k])
+        np.testing.assert_array_equal(nxt, res.x_true[k + 1] if k + 1 < n else res.x_final)
+    # same inputs through a fresh controller, one step at a time, give the logged command
+    c2 = make_controller("mrafc", vehicle)
+    c2.reset(paper_initial_state())
+    for k in range(5):
+        out = c2.update(res.t[k], res.x_true[k], res.eta_ref[k], res.nu_ref[k])
+        np.testing.assert_array_equal(out.tau_c, res.tau_c[k])
+
+
+def test_noise_modes(vehicle):
+    ref = paper_spiral(tf=5.0)
+    noise = PaperSensorNoise(PaperNoiseConfig(0.15, 4))
+    x0 = paper_initial_state()
+    sensor = run_closed_loop(Plant(vehicle, "euler"), make_controller("lqr", vehicle), ref, x0, 0.005, 200,
+                             noise=noise, noise_mode="sensor")
+    authors = run_closed_loop(Plant(vehicle, "euler"), make_controller("lqr", vehicle), ref, x0, 0.005, 200,
+                              noise=noise, noise_mode="authors")
+    n5 = noise.sample(5)
+    np.testing.assert_allclose(sensor.x_meas[5, :6] - sensor.x_true[5, :6], n5, atol=1e-12)
+    np.testing.assert_array_equal(authors.x_meas, authors.x_true)  # feedback on the true state
+    # the authors' heading reference is taken at the noisy position
+    x, y = authors.x_true[5, 0] + n5, authors.x_true[5, 1] + n5
+    assert np.isclose(authors.internals["x_ref"][5, 5], np.arctan2(2.5 - x, y))
+
+
+def test_divergence_is_flagged(vehicle):
+    ref = paper_spiral(tf=5.0)
+    res = run_closed_loop(Plant(vehicle, "euler"), make_controller("lqr", vehicle), ref,
+                          paper_initial_state(), 0.005, 10)
+    assert res.diverged_at is None
+    c = make_controller("lqr", vehicle)
+    c.reset(paper_initial_state())
+    x0 = paper_initial_state()
+    x0[6] = np.nan  # a diverged state: the loop stops there instead of feeding NaN onwards
+    res = run_closed_loop(Plant(vehicle, "euler"), c, ref, x0, 0.005, 10, reset_controller=False)
+    assert res.diverged_at == 0 and res.x_true.shape == (0, 12)
