@@ -34,8 +34,9 @@ def test_tracks_spiral_on_linear_design_model(vehicle, models):
     out = authors_linear_mrac(models, vehicle.allocation, eta_ref, 0.005, paper_initial_state())
     assert np.all(np.isfinite(out["rms_e"]))
     assert out["rms_e"][:3].max() < 1e-3
-    # the plant itself follows the spiral (position within a few cm of the reference at the end)
-    assert np.abs(out["x_p"][-1, :3] - eta_ref[-1, :3]).max() < 0.05
+    # the plant follows the spiral with the reference model's lag: 2 zeta / wn * speed = 0.4 s *
+    # 0.122 m/s ~ 5 cm, plus the compensator offset r_p; so within 10 cm, not centimetres
+    assert np.abs(out["x_p"][-1, :3] - eta_ref[-1, :3]).max() < 0.1
 
 
 def test_reset_starts_model_at_state(vehicle):

@@ -1,0 +1,81 @@
+#!/usr/bin/env python3
+"""Speed of the control core: one full 125 s paper-profile run per controller (wall time, real-time
+factor), the MRAFC update alone (per-call p50/p99) and the LMI synthesis time. Baseline measured in
+the same run: a plain numpy loop of the same length doing one 12x12 mat-vec per step (what a loop
+of numpy calls costs on this machine), so the ratios travel between machines.
+Targets: each full run <= 1 s, MRAFC update p99 <= 0.2 ms, LMI synthesis <= 2 s.
+"""
+from __future__ import annotations
+
+import tempfile
+import time
+
+import numpy as np
+
+from auv_sim import Plant, Vehicle
+from auv_guidance import paper_initial_state, paper_spiral
+from auv_control.controller_factory import make_controller
+from auv_control.design_models import design_models
+from auv_control.lmi_synthesis import paper_lmi, vehicle_parallel_lmi
+from auv_eval.closed_loop import run_closed_loop
+
+
+def baseline_loop(n: int) -> float:
+    A = np.eye(12) * 0.999
+    x = np.ones(12)
+    t0 = time.perf_counter()
+    for _ in range(n):
+        x = A @ x
+    return time.perf_counter() - t0
+
+
+def main() -> None:
+    vehicle = Vehicle.paper_auv()
+    ref = paper_spiral()
+    x0 = paper_initial_state()
+    n = len(ref.t)
+    base = min(baseline_loop(n) for _ in range(3))
+    print(f"baseline: {n} numpy mat-vec steps in {base * 1e3:.1f} ms ({base / n * 1e6:.2f} us/step)")
+    print("full paper-profile runs (Euler, dt 0.005 s, 125 s, 25 001 steps):")
+    for name in ("lqr", "mrac", "mrafc"):
+        ctrl = make_controller(name, vehicle)
+        times = []
+        for _ in range(2):
+            t0 = time.perf_counter()
+            run_closed_loop(Plant(vehicle, "euler"), ctrl, ref, x0, 0.005, n)
+            times.append(time.perf_counter() - t0)
+        wall = min(times)
+        print(f"  {name:5s}: {wall:.3f} s wall, real-time factor {125.0 / wall:.0f}x, "
+              f"{wall / base:.1f}x baseline, target <= 1 s: {'OK' if wall <= 1.0 else 'MISSED'}")
+    ctrl = make_controller("mrafc", vehicle)
+    ctrl.reset(x0)
+    per_call = np.empty(n)
+    zero = np.zeros(6)
+    x = x0.copy()
+    for k in range(n):
+        eta = ref.eta[k]
+        t0 = time.perf_counter()
+        ctrl.update(k * 0.005, x, eta, zero)
+        per_call[k] = time.perf_counter() - t0
+    p50, p99 = np.percentile(per_call, [50, 99]) * 1e3
+    print(f"MRAFC update alone: p50 {p50 * 1e3:.1f} us, p99 {p99 * 1e3:.1f} us "
+          f"(target p99 <= 200 us: {'OK' if p99 <= 0.2 else 'MISSED'}); "
+          f"p50 = {p50 * 1e-3 / (base / n):.1f}x one baseline step")
+    models = design_models(vehicle)
+    with tempfile.TemporaryDirectory() as cache:
+        t0 = time.perf_counter()
+        res = vehicle_parallel_lmi(models, 0.5, None, cache_dir=cache)
+        cold = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        vehicle_parallel_lmi(models, 0.5, None, cache_dir=cache)
+        warm = time.perf_counter() - t0
+    print(f"LMI synthesis (VP + sector analysis, Clarabel): {cold:.2f} s cold, {warm * 1e3:.1f} ms cached "
+          f"(target <= 2 s: {'OK' if cold <= 2.0 else 'MISSED'}); certificate "
+          f"{'passed' if res.certificate.passed else 'FAILED'}, decay {res.certificate.decay_rate:.3f}")
+    t0 = time.perf_counter()
+    p = paper_lmi(models)
+    print(f"paper LMI (eq. 42-43): status '{p.status.split(':')[0]}' after {time.perf_counter() - t0:.2f} s")
+
+
+if __name__ == "__main__":
+    main()
