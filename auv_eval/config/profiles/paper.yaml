@@ -4,6 +4,8 @@
 #   - MRAFC with the authors' saved K_j* and P (auv_control/config/paper_gains.yaml; their LMI is
 #     infeasible and that solution only semidefinite, see MODEL.md 5.3: used as published);
 #   - zero velocity reference for every controller (x_ref = [eta_ref; 0]);
+#   - the spiral generator at the authors' rounded speed 0.122 m/s (MODEL.md section 3; the exact
+#     chord speed 0.12246 m/s moves the MRAFC's Table I row by about +0.5 %);
 #   - on the spiral, the authors' heading psi_ref = atan2(2.5 - x, y) evaluated at the vehicle's
 #     (LQR) or the reference model's (MRAC, MRAFC) position; on the regulation scenario the set
 #     point's own heading.
@@ -25,7 +27,7 @@ overlay:
       reference: {velocity: zero}
 by_trajectory_kind:
   spiral:
-    trajectory: {heading: authors}
+    trajectory: {heading: authors, speed: 0.122}
     controller:
       lqr: {reference: {heading: authors}}
       mrac: {reference: {heading: authors}}

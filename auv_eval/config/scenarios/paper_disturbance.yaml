@@ -21,7 +21,7 @@ trajectory:                         # the paper's descending spiral (MODEL.md se
   radius: 2.5                       # m
   center: [2.5, 0.0]                # m, NED
   depth: 10.0                       # m
-  speed: null                       # chord length / segment time (0.12246 m/s)
+  speed: null                       # m/s; null = chord / segment time (0.12246); profile paper: 0.122
   heading: authors                  # profile paper: authors; default: spline_tangent
   grid_step: 0.001                  # m
   advance_first: false
