@@ -63,8 +63,8 @@ def test_lqr_table_ii(vehicle):
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="Euler LQR loses the spiral differently from the published run: "
-                   "x 3.65 / y 2.28 vs 0.61 / 1.64 (the same code with RK4, or with the wave of Table II, "
-                   "lands within 4 %); see the control report")
+                   "x 3.65 / y 2.28 vs 0.61 / 1.64 (the same code with RK4 lands within 3 %, and the Table II run within 8 %); "
+                   "see the control report")
 def test_lqr_table_i(vehicle):
     res = paper_run(vehicle, "lqr")
     rms = tracking_rms(res)
