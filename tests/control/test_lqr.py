@@ -6,7 +6,7 @@ import numpy as np
 from auv_control.reference_state import ReferenceOptions
 from auv_control.lqr import LqrConfig, LqrController, are_residual, lqr, lqr_gain
 
-from conftest import simulate_linear
+from control_linear_sim import simulate_linear
 
 
 def test_gain_solves_are(vehicle, models):

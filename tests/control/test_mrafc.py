@@ -10,7 +10,7 @@ from auv_control.memberships import normalized_yaw_memberships
 from auv_control.mrafc import MrafcConfig, MrafcController, definiteness_signs
 from auv_control.reference_state import ReferenceOptions
 
-from conftest import simulate_linear
+from control_linear_sim import simulate_linear
 
 
 def _double_sum_model(models, K, x_m, x_ref):
