@@ -110,7 +110,9 @@ class Scenario:
 
 # ------------------------------------------------------------------------------------ locating files
 def _config_dir(relative: str) -> Path:
-    return share_file(PACKAGE, relative)
+    """config/... next to this package (source tree, editable install), else the installed share/."""
+    beside = Path(__file__).resolve().parent.parent / relative
+    return beside if beside.is_dir() else share_file(PACKAGE, relative)
 
 
 def list_scenarios() -> list[str]:

@@ -1,0 +1,125 @@
+"""Run bags: deterministic bytes across processes, the full topic table, N + 1 stamped samples, and
+metrics.json equal to the metrics recomputed from the bag read back (rosbags AnyReader)."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from auv_msgs_py import conversions as conv
+from auv_msgs_py.topics import concrete_topics
+from auv_eval.bag_metrics import metrics_from_bag
+from auv_eval.bag_reader import read_decoded, read_raw_messages
+from auv_eval.experiment import run_controller
+from auv_eval.metrics import read_metrics_json
+from auv_eval.scenario import Overrides, read_resolved, resolve_scenario
+
+from conftest import run_cli
+
+DURATION = 1.0  # s: N = 200 steps, 201 samples
+DT_NS = 5_000_000
+N_SAMPLES = 201
+
+
+def _run(out: Path, seed: int, scenario: str = "paper_noise") -> Path:
+    proc = run_cli("run", "--scenario", scenario, "--controller", "mrafc", "--profile", "paper",
+                   "--out", str(out), "--seed", str(seed), "--duration", str(DURATION))
+    assert proc.returncode == 0, proc.stderr
+    return out / "mrafc"
+
+
+@pytest.fixture(scope="module")
+def two_runs(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path, Path]:
+    base = tmp_path_factory.mktemp("bags")
+    return _run(base / "a", 7), _run(base / "b", 7), _run(base / "c", 8)
+
+
+def test_same_seed_gives_identical_bags(two_runs) -> None:
+    a, b, _ = two_runs
+    ma, mb = read_raw_messages(a / "bag"), read_raw_messages(b / "bag")
+    assert sorted(ma) == sorted(mb)
+    for topic in ma:
+        assert [m.timestamp for m in ma[topic]] == [m.timestamp for m in mb[topic]], topic
+        assert [m.data for m in ma[topic]] == [m.data for m in mb[topic]], topic
+    assert (a / "metrics.json").read_text() != ""  # and the metrics agree to the last digit
+    ja, jb = read_metrics_json(a / "metrics.json"), read_metrics_json(b / "metrics.json")
+    assert ja["rms"] == jb["rms"] and ja["max_abs"] == jb["max_abs"]
+
+
+def test_other_seed_changes_the_noise(two_runs) -> None:
+    a, _, c = two_runs
+    topic = "/auv/odometry/measured"
+    da, dc = read_raw_messages(a / "bag")[topic], read_raw_messages(c / "bag")[topic]
+    assert [m.data for m in da] != [m.data for m in dc]
+
+
+def test_every_table_topic_with_n_plus_1_stamped_messages(two_runs) -> None:
+    a, _, _ = two_runs
+    table = concrete_topics()
+    raw = read_raw_messages(a / "bag")
+    assert set(raw) == set(table)  # MRAFC provides every controller-internal topic
+    for topic, msgs in raw.items():
+        assert {m.msgtype for m in msgs} == {table[topic].msg_type}, topic
+        expected = 1 if topic == "/auv/guidance/path" else N_SAMPLES
+        assert len(msgs) == expected, topic
+    decoded = read_decoded(a / "bag")
+    for topic, items in decoded.items():
+        bag_times = [ts for ts, _ in items]
+        if topic == "/auv/guidance/path":
+            assert bag_times == [0]
+            continue
+        assert bag_times == [k * DT_NS for k in range(N_SAMPLES)], topic
+        msg = items[0][1]
+        if hasattr(msg, "header"):
+            stamps = [conv.header_stamp_ns(m) for _, m in items]
+        elif hasattr(msg, "clock"):
+            stamps = [conv.clock_to_ns(m) for _, m in items]
+        else:
+            continue  # header-less thrust arrays: only the bag time carries t_k
+        assert stamps == [k * DT_NS for k in range(N_SAMPLES)], topic
+
+
+def test_bag_content_matches_the_scenario(two_runs) -> None:
+    a, _, _ = two_runs
+    decoded = read_decoded(a / "bag", ["/auv/odometry/true", "/auv/thrusters/forces_stamped",
+                                       "/auv/thrusters/forces", "/auv/model/auv/joint/port_joint/cmd_thrust"])
+    x0 = conv.odometry_to_state(decoded["/auv/odometry/true"][0][1])
+    np.testing.assert_allclose(x0, [2.5, -2.5, 0, 0, 0, np.pi] + [0] * 6, atol=1e-15)  # MODEL.md section 3
+    f_js = np.array([conv.joint_state_to_thrusts(m) for _, m in decoded["/auv/thrusters/forces_stamped"]])
+    f_ma = np.array([conv.float64_multi_array_to_thrusts(m) for _, m in decoded["/auv/thrusters/forces"]])
+    f_port = np.array([m.data for _, m in decoded["/auv/model/auv/joint/port_joint/cmd_thrust"]])
+    np.testing.assert_array_equal(f_js, f_ma)
+    np.testing.assert_array_equal(f_js[:, 0], f_port)
+    assert np.all(np.abs(f_js) <= 1.75)  # MODEL.md section 2 saturation
+
+
+def test_metrics_json_equals_metrics_from_bag(two_runs) -> None:
+    a, _, _ = two_runs
+    stored = read_metrics_json(a / "metrics.json")
+    recomputed = metrics_from_bag(a / "bag", read_resolved(a / "scenario.yaml"))
+    for key in ("rms", "rms_unwrapped", "max_abs", "rms_guidance"):
+        for axis, value in stored[key].items():
+            assert recomputed[key][axis] == pytest.approx(value, rel=1e-12, abs=1e-15), (key, axis)
+    assert recomputed["saturation_fraction"] == stored["saturation_fraction"]
+    assert recomputed["samples"] == stored["samples"] == N_SAMPLES
+    assert recomputed["diverged"] == stored["diverged"]
+
+
+@pytest.mark.parametrize("controller, present, absent", [
+    ("lqr", (), ("reference_model", "memberships", "adaptive_gain_norms")),
+    ("mrac", ("reference_model", "adaptive_gain_norms"), ("memberships",)),
+])
+def test_internal_topics_only_when_provided(tmp_path: Path, controller: str, present, absent) -> None:
+    sc = resolve_scenario("paper_ideal", "default", Overrides(duration=0.25))
+    run = run_controller(sc, controller, tmp_path / controller)
+    topics = set(read_raw_messages(run.out_dir / "bag"))
+    for leaf in present:
+        assert f"/auv/controller/{leaf}" in topics
+    for leaf in absent:
+        assert f"/auv/controller/{leaf}" not in topics
+    stored = json.loads((run.out_dir / "metrics.json").read_text())
+    recomputed = metrics_from_bag(run.out_dir / "bag", read_resolved(run.out_dir / "scenario.yaml"))
+    assert recomputed["rms"] == pytest.approx(stored["rms"], rel=1e-12, abs=1e-15)
+    assert stored["bag"]["messages"] == sum(len(v) for v in read_raw_messages(run.out_dir / "bag").values())
