@@ -2,9 +2,10 @@
 topic table, so the offline evaluator reads runner bags and DDS-recorder bags the same way.
 
 Messages are built from rclpy classes by auv_msgs_py.conversions and serialized with
-rclpy.serialization.serialize_message, then re-encoded canonically (auv_msgs_py.cdr.canonical_cdr:
-Fast-CDR leaves alignment padding uninitialised, so raw bytes can differ between processes while
-the values agree). One message per topic per sample k, header.stamp = bag time = t_k = k dt_ns
+rclpy.serialization.serialize_message, then made canonical: Fast-CDR leaves alignment padding
+uninitialised, so raw bytes differ between processes while the values agree; the padding is zeroed
+(cdr_padding.CanonicalBytes, verified against auv_msgs_py.cdr.canonical_cdr), which gives exactly
+canonical_cdr's bytes. One message per topic per sample k, header.stamp = bag time = t_k = k dt_ns
 (simulated time); the reference path once, at t_0. Controller internals go to their topics only
 when the controller provides them.
 """
@@ -21,7 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from auv_msgs_py import conversions as conv
-from auv_msgs_py.cdr import canonical_cdr, jazzy_typestore
+from auv_msgs_py.cdr import jazzy_typestore
 from auv_msgs_py.frames import BODY_FRAME_FRD, WORLD_FRAME_NED
 from auv_msgs_py.qos import rosbags_qos
 from auv_msgs_py.topics import DEFAULT_PREFIX, TOPICS, TopicSpec, thruster_cmd_topics
@@ -32,6 +33,8 @@ from auv_msgs_py.vector_layouts import (
     THRUSTER_NAMES,
     prefixed_labels,
 )
+
+from .cdr_padding import CanonicalBytes
 
 #: Message types whose rclpy CDR bytes carry no alignment padding (no strings or sequences before an
 #: aligned field): their raw bytes are already canonical, so the re-encoding is skipped.
@@ -162,18 +165,19 @@ class BagStats:
 
 
 class _Serializer:
-    """rclpy serialization plus canonical re-encoding (skipped for padding-free types)."""
+    """rclpy serialization plus zeroed padding (= canonical_cdr bytes; skipped for padding-free types)."""
 
     def __init__(self) -> None:
         from rclpy.serialization import serialize_message
 
         self._serialize = serialize_message
+        self._canonical = CanonicalBytes()
 
-    def __call__(self, msg: Any, msg_type: str) -> bytes:
+    def __call__(self, msg: Any, msg_type: str, topic: str | None = None) -> bytes:
         raw = self._serialize(msg)
         if msg_type in _PADDING_FREE_TYPES:
             return bytes(raw)
-        return canonical_cdr(raw, msg_type)
+        return self._canonical(raw, msg_type, topic)
 
 
 def _diagnostics(stamp_ns: int, controller: str, k: int, diverged: bool) -> Any:
@@ -246,7 +250,7 @@ def write_run_bag(
 
         def put(topic: str, key: str, msg: Any, stamp_ns: int) -> None:
             spec = TOPICS[key]
-            writer.write(connection(topic, spec), stamp_ns, ser(msg, spec.msg_type))
+            writer.write(connection(topic, spec), stamp_ns, ser(msg, spec.msg_type, topic))
             counts[topic] += 1
 
         t_clock = TOPICS["clock"].resolve(prefix)
