@@ -1,0 +1,84 @@
+#!/usr/bin/env python3
+"""Speed of the in-process experiment runner: one full 125 s paper-profile run (paper_ideal, Euler,
+dt 0.005 s, 25 001 samples) per controller through auv_eval.experiment.run_controller, without and
+with the MCAP bag: wall time, real-time factor (simulated s per wall s) and bag-write throughput.
+
+Baselines measured in the same run, so the ratios travel between machines:
+  - the run without bag is the baseline of the run with bag (ratio = cost of recording);
+  - raw writer throughput: the same number of pre-serialized Odometry payloads written with
+    rosbags' MCAP Writer alone (what the storage layer costs, no message building or serialization).
+Targets: closed loop >= 20x real time per controller; bag writing >= 5 000 messages/s.
+Run: .venv/bin/python bench/bench_runner.py [--duration S]
+"""
+from __future__ import annotations
+
+import argparse
+import shutil
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from auv_msgs_py import conversions as conv
+from auv_msgs_py.cdr import jazzy_typestore, serialize_canonical
+from auv_eval.experiment import run_controller
+from auv_eval.scenario import Overrides, resolve_scenario
+
+
+def raw_writer_throughput(n_messages: int, directory: Path) -> float:
+    """Messages/s of rosbags' MCAP Writer for pre-serialized Odometry payloads (storage baseline)."""
+    from rosbags.rosbag2 import StoragePlugin, Writer
+
+    payload = serialize_canonical(conv.state_to_odometry(np.linspace(0, 1, 12), 0, frame_id="odom_ned",
+                                                         child_frame_id="base_link_frd"))
+    path = directory / "raw_bag"
+    start = time.perf_counter()
+    with Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as w:
+        c = w.add_connection("/bench/odom", "nav_msgs/msg/Odometry", typestore=jazzy_typestore())
+        for k in range(n_messages):
+            w.write(c, k * 5_000_000, payload)
+    return n_messages / (time.perf_counter() - start)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--duration", type=float, default=None, help="simulated seconds (default: the paper's 125)")
+    args = parser.parse_args()
+    scenario = resolve_scenario("paper_ideal", "paper", Overrides(duration=args.duration))
+    sim_s = scenario.simulation.duration
+    print(f"paper_ideal, profile paper: {scenario.simulation.integrator}, dt {scenario.simulation.dt} s, "
+          f"{sim_s:g} s simulated, {scenario.simulation.n_steps + 1} samples")
+    tmp = Path(tempfile.mkdtemp(prefix="bench_runner_"))
+    try:
+        total_messages = 0
+        rows = []
+        for name in ("lqr", "mrac", "mrafc"):
+            t0 = time.perf_counter()
+            bare = run_controller(scenario, name, tmp / "nobag" / name, write_bag=False)
+            wall_bare = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            full = run_controller(scenario, name, tmp / "bag" / name, write_bag=True)
+            wall_full = time.perf_counter() - t0
+            bag = full.bag
+            assert bag is not None
+            total_messages = max(total_messages, bag.messages)
+            rows.append((name, wall_bare, bare.sim_seconds, wall_full, bag.seconds, bag.messages,
+                         bag.messages_per_second, bag.bytes))
+        print(f"{'ctrl':6s} {'no bag: wall':>13s} {'loop':>7s} {'RTF':>7s} | {'with bag: wall':>15s} {'RTF':>6s} "
+              f"{'ratio':>6s} | {'bag write':>9s} {'messages':>9s} {'msg/s':>8s} {'MB':>6s}")
+        for name, wall_bare, loop_s, wall_full, bag_s, msgs, rate, size in rows:
+            print(f"{name:6s} {wall_bare:12.2f}s {loop_s:6.2f}s {sim_s / loop_s:6.1f}x | {wall_full:14.2f}s "
+                  f"{sim_s / wall_full:5.1f}x {wall_full / wall_bare:5.1f}x | {bag_s:8.2f}s {msgs:9d} "
+                  f"{rate:8.0f} {size / 1e6:6.1f}")
+        base_rate = raw_writer_throughput(total_messages, tmp)
+        mean_rate = float(np.mean([r[6] for r in rows]))
+        print(f"baseline: rosbags MCAP Writer alone, pre-serialized Odometry: {base_rate:,.0f} msg/s; "
+              f"runner bag writing reaches {mean_rate:,.0f} msg/s = {mean_rate / base_rate:.2f} of it "
+              f"(message building + rclpy serialization + padding zeroing make up the rest)")
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()
