@@ -16,7 +16,7 @@ import shutil
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Iterable, Mapping
+from typing import Any, Callable, Mapping
 
 import numpy as np
 from numpy.typing import NDArray
@@ -303,15 +303,7 @@ def write_run_bag(
     return BagStats(bag, sum(counts.values()), counts, seconds, size)
 
 
-def expected_topic_types(topics: Iterable[str], prefix: str = DEFAULT_PREFIX) -> dict[str, str]:
-    """{topic: message type} for concrete topic names of the table (per-thruster names included)."""
-    from auv_msgs_py.topics import concrete_topics
-
-    table = concrete_topics(prefix)
-    return {t: table[t].msg_type for t in topics}
-
-
 __all__ = [
     "BagStats", "INTERNAL_TOPIC_KEYS", "LabelledSeries", "PATH_MAX_POSES", "RunRecord", "bag_topic_names",
-    "controller_internal_series", "expected_topic_types", "write_run_bag",
+    "controller_internal_series", "write_run_bag",
 ]
