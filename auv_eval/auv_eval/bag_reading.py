@@ -1,0 +1,370 @@
+"""Read a suite bag back, also one whose recorder was killed: salvage, sample-grid checks, bag comparison, metrics.
+
+Builds on bag_reader.py (rosbags AnyReader + auv_msgs_py conversions -> RunArrays aligned on
+header.stamp) and adds what a bag written over DDS needs:
+
+* ``readable_bag``: a recorder killed with SIGKILL leaves an MCAP file without summary and no
+  metadata.yaml, which rosbags refuses. Every chunk the recorder closed (about one per second,
+  recording/chunked_bag_writer.py) is complete and evaluation.bag_access reads them back with the
+  ``mcap`` package; they are rewritten as a closed bag ``<bag>_salvaged`` cut at the last sample
+  every per-sample topic reached, with a ``SalvageWarning``, so bag_reader works on it unchanged.
+* ``sample_report``: per topic, count and whether the bag times are exactly k * dt_ns, k = 0..N
+  (no gaps, no duplicates).
+* ``compare_bags``: per topic, payload bytes equal message by message, and the largest difference
+  of the decoded numbers where they are not.
+* ``metrics_document``: metrics.json of a bag (bag_metrics.metrics_from_bag) with the run
+  information the in-process runner writes.
+
+CLI (used by scripts/launch_suite.sh): ``python -m auv_eval.bag_reading metrics --bag B --scenario
+S --out M`` and ``python -m auv_eval.bag_reading check --bag B --scenario S``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Iterable, Mapping, Sequence
+
+import numpy as np
+
+from auv_msgs_py.cdr import jazzy_typestore
+from auv_msgs_py.topics import DEFAULT_PREFIX, TOPICS
+
+from .bag_reader import RunArrays, read_raw_messages, read_run_arrays
+
+#: Topics that are not one message per sample: the path (once) and the nodes' health messages.
+NON_SAMPLE_TOPIC_KEYS: tuple[str, ...] = ("reference_path", "diagnostics")
+MCAP_MAGIC = b"\x89MCAP0\r\n"
+
+
+class SalvageWarning(UserWarning):
+    """A bag was not closed (recorder killed): what was recovered from its closed MCAP chunks."""
+
+
+# ------------------------------------------------------------------------------------ salvage
+def mcap_file(bag: Path) -> Path:
+    """The single .mcap file of a bag directory (or the path itself if it is a file)."""
+    if bag.is_file():
+        return bag
+    files = sorted(bag.glob("*.mcap"))
+    if len(files) != 1:
+        raise FileNotFoundError(f"{bag}: expected one .mcap file, found {[f.name for f in files]}")
+    return files[0]
+
+
+def bag_is_closed(bag: str | Path) -> bool:
+    """True if the bag has metadata.yaml and its MCAP file ends with the closing magic."""
+    bag = Path(bag)
+    if not (bag / "metadata.yaml").is_file():
+        return False
+    f = mcap_file(bag)
+    with f.open("rb") as fh:
+        if f.stat().st_size < 2 * len(MCAP_MAGIC):
+            return False
+        fh.seek(-len(MCAP_MAGIC), 2)
+        return fh.read() == MCAP_MAGIC
+
+
+@dataclass
+class SalvageReport:
+    """What ``salvage_bag`` recovered."""
+
+    source: Path
+    out: Path
+    recovered: dict[str, int]
+    kept: dict[str, int]
+    cut_ns: int | None
+    stop_reason: str
+
+    @property
+    def messages(self) -> int:
+        return sum(self.kept.values())
+
+
+def _sample_topic(topic: str, prefix: str) -> bool:
+    return topic not in {TOPICS[k].resolve(prefix) for k in NON_SAMPLE_TOPIC_KEYS}
+
+
+def salvage_bag(bag: str | Path, out: str | Path | None = None, prefix: str = DEFAULT_PREFIX) -> SalvageReport:
+    """Rewrite the complete chunks of an unclosed MCAP bag as a closed bag (default ``<bag>_salvaged``).
+
+    Reading is evaluation.bag_access.open_bag's sequential MCAP scan (``mcap`` StreamReader up to the
+    first incomplete record). Messages are kept up to the last bag time every per-sample topic
+    reached, so the result is a consistent prefix of the run (read_run_arrays needs equal stamps).
+    Offered QoS comes from the topic table (the scan does not keep channel metadata).
+    """
+    import shutil
+
+    from rosbags.rosbag2 import StoragePlugin, Writer
+
+    from auv_msgs_py.qos import rosbags_qos
+    from auv_msgs_py.topics import concrete_topics
+
+    from .evaluation.bag_access import open_bag
+
+    src = Path(bag)
+    dst = Path(out) if out is not None else src.with_name(src.name + "_salvaged")
+    with open_bag(src) as opened:
+        notes = list(opened.warnings)
+        raw = opened.read(list(opened.topics))
+    recovered = {t: len(r.timestamps) for t, r in raw.items()}
+    sample_last = [max(r.timestamps) for t, r in raw.items() if r.timestamps and _sample_topic(t, prefix)]
+    cut = min(sample_last) if sample_last else None
+    if dst.exists():
+        shutil.rmtree(dst)
+    table = concrete_topics(prefix)
+    typestore = jazzy_typestore()
+    kept: dict[str, int] = {}
+    entries: list[tuple[int, str, bytes]] = []
+    for topic, r in raw.items():
+        for t, data in zip(r.timestamps, r.datas):
+            if cut is None or t <= cut:
+                entries.append((int(t), topic, bytes(data)))
+    entries.sort(key=lambda e: e[0])
+    with Writer(dst, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+        conns: dict[str, Any] = {}
+        for topic, r in raw.items():
+            if not r.timestamps:
+                continue
+            qos = [rosbags_qos(table[topic].qos)] if topic in table else []
+            conns[topic] = writer.add_connection(topic, r.msgtype, typestore=typestore, offered_qos_profiles=qos)
+            kept[topic] = 0
+        for t, topic, data in entries:
+            writer.write(conns[topic], t, data)
+            kept[topic] += 1
+    report = SalvageReport(src, dst, recovered, kept, cut, "; ".join(notes))
+    warnings.warn(
+        f"{src} was not closed (recorder killed?): salvaged {report.messages} messages from its closed MCAP "
+        f"chunks into {dst}" + (f", cut at bag time {cut * 1e-9:.3f} s" if cut is not None else "")
+        + (f" ({report.stop_reason})" if report.stop_reason else ""), SalvageWarning, stacklevel=2)
+    return report
+
+
+def readable_bag(bag: str | Path, prefix: str = DEFAULT_PREFIX) -> Path:
+    """``bag`` if it was closed cleanly, else the path of its salvaged copy (SalvageWarning)."""
+    bag = Path(bag)
+    if bag_is_closed(bag):
+        return bag
+    return salvage_bag(bag, prefix=prefix).out
+
+
+def read_bag_arrays(bag: str | Path, prefix: str = DEFAULT_PREFIX) -> RunArrays:
+    """bag_reader.read_run_arrays on ``bag``, salvaging it first if the recorder did not close it."""
+    return read_run_arrays(readable_bag(bag, prefix), prefix)
+
+
+# ------------------------------------------------------------------------------------ sample grid
+@dataclass
+class TopicSamples:
+    """Bag times of one topic against the grid k * dt_ns."""
+
+    topic: str
+    count: int
+    first_ns: int | None
+    last_ns: int | None
+    off_grid: int
+    duplicates: int
+    missing: list[int] = field(default_factory=list)  # sample indices k absent between 0 and the last
+
+    @property
+    def complete(self) -> bool:
+        return self.off_grid == 0 and self.duplicates == 0 and not self.missing
+
+
+def sample_report(bag: str | Path, dt_ns: int, prefix: str = DEFAULT_PREFIX) -> dict[str, TopicSamples]:
+    """{topic: TopicSamples} of a closed bag: bag times on the dt grid, gaps, duplicates."""
+    if dt_ns <= 0:
+        raise ValueError(f"dt_ns must be > 0, got {dt_ns}")
+    out: dict[str, TopicSamples] = {}
+    for topic, msgs in read_raw_messages(bag).items():
+        stamps = np.array([m.timestamp for m in msgs], dtype=np.int64)
+        if stamps.size == 0:
+            out[topic] = TopicSamples(topic, 0, None, None, 0, 0)
+            continue
+        on_grid = stamps % dt_ns == 0
+        ks = stamps[on_grid] // dt_ns
+        unique = np.unique(ks)
+        missing = sorted(set(range(0, int(unique.max()) + 1)) - set(unique.tolist())) if _sample_topic(topic, prefix) else []
+        out[topic] = TopicSamples(topic, int(stamps.size), int(stamps.min()), int(stamps.max()),
+                                  int((~on_grid).sum()), int(ks.size - unique.size), missing)
+    return out
+
+
+# ------------------------------------------------------------------------------------ comparison
+def _numbers(obj: Any, out: list[float]) -> None:
+    """Append every number of a decoded rosbags message, depth first, in field order."""
+    if isinstance(obj, (bool, int, float, np.integer, np.floating)):
+        out.append(float(obj))
+    elif isinstance(obj, np.ndarray):
+        if obj.dtype.kind in "biuf":
+            out.extend(float(v) for v in obj.ravel())
+        else:
+            for v in obj.ravel():
+                _numbers(v, out)
+    elif isinstance(obj, (list, tuple)):
+        for v in obj:
+            _numbers(v, out)
+    elif isinstance(obj, str):
+        return
+    elif hasattr(obj, "__dataclass_fields__"):
+        for name in obj.__dataclass_fields__:
+            _numbers(getattr(obj, name), out)
+
+
+def decoded_numbers(data: bytes, msgtype: str) -> list[float]:
+    """Every number of a CDR payload, decoded with the Jazzy typestore."""
+    out: list[float] = []
+    _numbers(jazzy_typestore().deserialize_cdr(data, msgtype), out)
+    return out
+
+
+@dataclass
+class TopicComparison:
+    """One topic of two bags: counts, bag times, payloads."""
+
+    topic: str
+    count_a: int
+    count_b: int
+    timestamps_equal: bool
+    identical_payloads: int
+    max_abs_difference: float  # over decoded numbers of the differing payloads (0 if all identical)
+
+    @property
+    def identical(self) -> bool:
+        return self.count_a == self.count_b and self.timestamps_equal and self.identical_payloads == self.count_a
+
+
+@dataclass
+class BagComparison:
+    """``compare_bags`` result."""
+
+    only_in_a: list[str]
+    only_in_b: list[str]
+    topics: dict[str, TopicComparison]
+
+    @property
+    def identical(self) -> bool:
+        return not self.only_in_a and not self.only_in_b and all(t.identical for t in self.topics.values())
+
+    @property
+    def max_abs_difference(self) -> float:
+        return max((t.max_abs_difference for t in self.topics.values()), default=0.0)
+
+    def summary(self) -> str:
+        lines = [f"only in a: {self.only_in_a}", f"only in b: {self.only_in_b}"]
+        for t in self.topics.values():
+            lines.append(f"{t.topic}: {t.count_a} vs {t.count_b}, stamps equal {t.timestamps_equal}, "
+                         f"identical {t.identical_payloads}, max |diff| {t.max_abs_difference:.3g}")
+        return "\n".join(lines)
+
+
+def compare_bags(a: str | Path, b: str | Path, ignore: Iterable[str] = ()) -> BagComparison:
+    """Message-by-message comparison per topic (messages in bag order, i.e. by bag time)."""
+    ignore = set(ignore)
+    ra = {k: v for k, v in read_raw_messages(a).items() if k not in ignore}
+    rb = {k: v for k, v in read_raw_messages(b).items() if k not in ignore}
+    topics: dict[str, TopicComparison] = {}
+    for topic in sorted(set(ra) & set(rb)):
+        ma, mb = ra[topic], rb[topic]
+        same_t = [m.timestamp for m in ma] == [m.timestamp for m in mb]
+        identical = 0
+        worst = 0.0
+        for x, y in zip(ma, mb):
+            if x.data == y.data:
+                identical += 1
+                continue
+            na, nb = decoded_numbers(x.data, x.msgtype), decoded_numbers(y.data, y.msgtype)
+            if len(na) != len(nb):
+                worst = math.inf
+                continue
+            for u, v in zip(na, nb):
+                if not (math.isnan(u) and math.isnan(v)):
+                    worst = max(worst, abs(u - v))
+        topics[topic] = TopicComparison(topic, len(ma), len(mb), same_t, identical, worst)
+    return BagComparison(sorted(set(ra) - set(rb)), sorted(set(rb) - set(ra)), topics)
+
+
+# ------------------------------------------------------------------------------------ metrics
+def metrics_document(bag: str | Path, scenario_file: str | Path, extra: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """metrics.json content of a bag: bag_metrics.metrics_from_bag plus the runner's run information."""
+    from .bag_metrics import metrics_from_bag
+    from .scenario import read_resolved
+
+    sc = read_resolved(scenario_file)
+    sim = sc.simulation
+    readable = readable_bag(bag)
+    m = metrics_from_bag(readable, sc)
+    run = read_run_arrays(readable)
+    info: dict[str, Any] = {
+        "scenario": sc.name,
+        "controller": sc.controller.name,
+        "profile": sc.provenance.get("profile"),
+        "integrator": sim.integrator,
+        "dt": sim.dt,
+        "seed": sim.seed,
+        "noise": {"kind": sc.noise.kind, "mode": sc.noise.mode},
+        "source": "bag recorded over DDS (scripts/launch_suite.sh)",
+        "bag_salvaged": readable != Path(bag),
+        "samples_expected": sim.n_steps + 1,
+        "samples_recorded": int(run.t_ns.shape[0]),
+    }
+    return {**info, **m, **(dict(extra) if extra else {})}
+
+
+def _cmd_metrics(args: argparse.Namespace) -> int:
+    from .metrics import write_metrics_json
+
+    extra = json.loads(args.extra) if args.extra else None
+    doc = metrics_document(args.bag, args.scenario, extra)
+    write_metrics_json(args.out, doc)
+    rms = doc.get("rms", {})
+    print("rms " + " ".join(f"{k}={v:.4g}" for k, v in rms.items() if v is not None))
+    return 0
+
+
+def _cmd_check(args: argparse.Namespace) -> int:
+    from .scenario import read_resolved
+
+    sc = read_resolved(args.scenario)
+    n_samples = sc.simulation.n_steps + 1
+    report = sample_report(readable_bag(args.bag), sc.simulation.dt_ns)
+    ok = True
+    for topic, r in sorted(report.items()):
+        key = next((k for k in NON_SAMPLE_TOPIC_KEYS if TOPICS[k].resolve(DEFAULT_PREFIX) == topic), None)
+        expected = 1 if key == "reference_path" else (None if key == "diagnostics" else n_samples)
+        good = (expected is None or r.count == expected) and (key is not None or r.complete)
+        ok &= good
+        print(f"{'ok ' if good else 'BAD'} {topic}: {r.count}" + (f" (expected {expected})" if expected else "")
+              + (f", missing {len(r.missing)} e.g. k={r.missing[:5]}" if r.missing else "")
+              + (f", {r.duplicates} duplicates" if r.duplicates else "") + (f", {r.off_grid} off grid" if r.off_grid else ""))
+    return 0 if ok else 1
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m auv_eval.bag_reading metrics|check ...``"""
+    p = argparse.ArgumentParser(prog="python -m auv_eval.bag_reading", description=__doc__.split("\n\n")[0])
+    sub = p.add_subparsers(dest="command", required=True)
+    m = sub.add_parser("metrics", help="metrics.json of a bag")
+    m.add_argument("--bag", required=True, type=Path)
+    m.add_argument("--scenario", required=True, type=Path, help="resolved scenario file of the run")
+    m.add_argument("--out", required=True, type=Path)
+    m.add_argument("--extra", default="", help="JSON object merged into the document")
+    c = sub.add_parser("check", help="one message per sample on every per-sample topic, path once")
+    c.add_argument("--bag", required=True, type=Path)
+    c.add_argument("--scenario", required=True, type=Path)
+    args = p.parse_args(argv)
+    return _cmd_metrics(args) if args.command == "metrics" else _cmd_check(args)
+
+
+__all__ = [
+    "BagComparison", "NON_SAMPLE_TOPIC_KEYS", "SalvageReport", "SalvageWarning", "TopicComparison", "TopicSamples",
+    "bag_is_closed", "compare_bags", "decoded_numbers", "main", "mcap_file", "metrics_document", "read_bag_arrays",
+    "readable_bag", "salvage_bag", "sample_report",
+]
+
+if __name__ == "__main__":
+    sys.exit(main())

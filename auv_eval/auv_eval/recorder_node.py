@@ -1,0 +1,243 @@
+"""Bag recorder node: every suite topic, raw, into a rosbag2 MCAP bag stamped with simulated time.
+
+Why its own recorder: ``ros2 bag`` / rosbag2_py are not available from PyPI, and the suite's bags
+must be ordered by simulated time so that a lockstep run over DDS gives the same bag as the
+in-process runner. Each message is taken serialized (``raw=True``), its padding zeroed
+(cdr_padding.CanonicalBytes, the canonical bytes of auv_msgs_py.cdr, as the runner's bag writer
+does) and written with bag time =
+``header.stamp`` (``Clock.clock`` for /clock; for the header-less Float64MultiArray / Float64
+topics the /clock value current when they were published, recording/clock_association.py).
+
+Parameters: ``bag_path`` (required, must not exist), ``topic_prefix``, ``scenario_file`` (only its
+``simulation.time_mode``: realtime odometry is best-effort), ``time_mode`` (overrides the file),
+``flush_period`` (s, MCAP chunk close period = what a SIGKILL can lose), ``counts_file`` (default
+``<bag>_counts.json``; it also keeps the publisher's wall time of the first and last /clock,
+``clock_source_first_ns`` / ``clock_source_last_ns``, for speed measurements), ``record_diagnostics`` (default true; /diagnostics carries the nodes'
+health messages, whose number depends on the nodes, not on the simulation). SIGINT / SIGTERM: take what DDS still holds,
+close the bag (summary + metadata.yaml), write the counts, exit 0.
+"""
+from __future__ import annotations
+
+import signal
+import sys
+import time
+from pathlib import Path
+from typing import Any, Callable
+
+import rclpy
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
+
+from auv_msgs_py.qos import qos_settings
+from auv_msgs_py.topics import DEFAULT_PREFIX, PREFIX_PARAMETER, TopicSpec, concrete_topics
+
+from .cdr_padding import CanonicalBytes
+from .recording.cdr_stamp import leading_time_ns
+from .recording.chunked_bag_writer import DEFAULT_FLUSH_PERIOD_S, ChunkedBagWriter
+from .recording.clock_association import ClockAssociation
+
+#: Message types whose payload starts with a Time (header.stamp or Clock.clock).
+HEADERLESS_TYPES = frozenset({"std_msgs/msg/Float64MultiArray", "std_msgs/msg/Float64"})
+#: After a stop request, keep taking until DDS has been quiet this long (s) ...
+DRAIN_QUIET_S = 0.3
+#: ... but no longer than this (s).
+DRAIN_MAX_S = 5.0
+
+
+def subscription_qos(spec: TopicSpec, realtime: bool) -> QoSProfile:
+    """Reader QoS compatible with the publisher's profile and never dropping: keep-all history."""
+    s = qos_settings(spec.qos_key(realtime))
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_ALL,
+        depth=s.depth,
+        reliability=ReliabilityPolicy.RELIABLE if s.reliability == "reliable" else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if s.durability == "transient_local" else DurabilityPolicy.VOLATILE,
+    )
+
+
+def time_mode_of(scenario_file: str) -> str:
+    """``simulation.time_mode`` of a resolved scenario file ('lockstep' when absent)."""
+    import yaml
+
+    with open(scenario_file, encoding="utf-8") as f:
+        doc = yaml.safe_load(f) or {}
+    mode = (doc.get("simulation") or {}).get("time_mode", "lockstep")
+    if mode not in ("lockstep", "realtime"):
+        raise ValueError(f"{scenario_file}: simulation.time_mode must be lockstep or realtime, got {mode!r}")
+    return str(mode)
+
+
+class RecorderNode(Node):
+    """Subscribes to the suite's topics and writes them to one bag; ``take_available`` in a loop, ``close()`` once.
+
+    Messages are taken with a wait set of the node's own (no executor): per wake-up every ready
+    subscription is drained, /clock first. rclpy's executor costs ~60-80 us per callback, which
+    at ~17 messages per lockstep step capped the recorder near 1000 steps/s and, on two cores,
+    starved the DDS receive threads enough to lose samples; the take loop costs ~10 us per message.
+    The node has no parameter services (nothing to set at run time).
+    """
+
+    def __init__(self, **kwargs: Any) -> None:
+        kwargs.setdefault("start_parameter_services", False)
+        super().__init__("recorder", **kwargs)
+        bag_path = self.declare_parameter("bag_path", "").value
+        prefix = self.declare_parameter(PREFIX_PARAMETER, DEFAULT_PREFIX).value
+        scenario_file = self.declare_parameter("scenario_file", "").value
+        time_mode = self.declare_parameter("time_mode", "").value
+        flush_period = float(self.declare_parameter("flush_period", DEFAULT_FLUSH_PERIOD_S).value)
+        counts_file = self.declare_parameter("counts_file", "").value
+        record_diagnostics = bool(self.declare_parameter("record_diagnostics", True).value)
+        if not bag_path:
+            raise ValueError("parameter bag_path is required (a directory that does not exist yet)")
+        if not time_mode:
+            time_mode = time_mode_of(scenario_file) if scenario_file else "lockstep"
+        if time_mode not in ("lockstep", "realtime"):
+            raise ValueError(f"parameter time_mode must be lockstep or realtime, got {time_mode!r}")
+        realtime = time_mode == "realtime"
+
+        Path(bag_path).parent.mkdir(parents=True, exist_ok=True)
+        self.writer = ChunkedBagWriter(bag_path, flush_period, counts_file or None)
+        self._clock: ClockAssociation[tuple[str, bytes]] = ClockAssociation()
+        self._canonical = CanonicalBytes()
+        self.messages_taken = 0
+        self._closed = False
+
+        topics = concrete_topics(prefix)
+        if not record_diagnostics:
+            topics = {n: s for n, s in topics.items() if s.key != "diagnostics"}
+        # /clock first: header-less messages are released by the /clock that follows them.
+        order = sorted(topics, key=lambda n: topics[n].key != "clock")
+        self._entries: list[tuple[Any, Any, Callable[[bytes, Any], None]]] = []
+        for name in order:
+            spec = topics[name]
+            self.writer.add_topic(name, spec.msg_type, spec.qos_key(realtime))
+            sub = self.create_subscription(spec.msg_class(), name, _unused_callback,
+                                           subscription_qos(spec, realtime), raw=True)
+            self._entries.append((sub, sub.handle, self._handler_for(name, spec)))
+        self._wait_set = _rclpy.WaitSet(len(self._entries), 0, 0, 0, 0, 0, self.context.handle)
+        self.get_logger().info(
+            f"recording {len(topics)} topics ({time_mode}) to {bag_path}, chunk flush every {flush_period:g} s")
+
+    def _handler_for(self, name: str, spec: TopicSpec) -> Callable[[bytes, Any], None]:
+        msg_type = spec.msg_type
+        writer = self.writer
+        clock = self._clock
+        canonical = self._canonical
+
+        def stamped(data: bytes, _info: Any) -> None:
+            writer.count_received(name)
+            writer.write(name, leading_time_ns(data), canonical(data, msg_type, name))
+
+        extra = writer.extra
+
+        def clock_msg(data: bytes, info: Any) -> None:
+            writer.count_received(name)
+            t = leading_time_ns(data)
+            source = info["source_timestamp"]
+            writer.write(name, t, canonical(data, msg_type, name))
+            if "clock_source_first_ns" not in extra:
+                extra["clock_source_first_ns"] = source
+            extra["clock_source_last_ns"] = source
+            for stamp, (topic, payload) in clock.add_clock(source, t):
+                writer.write(topic, stamp, payload)
+
+        def headerless(data: bytes, info: Any) -> None:
+            writer.count_received(name)
+            for stamp, (topic, payload) in clock.add_item(info["source_timestamp"],
+                                                          (name, canonical(data, msg_type, name))):
+                writer.write(topic, stamp, payload)
+
+        if spec.key == "clock":
+            return clock_msg
+        return headerless if msg_type in HEADERLESS_TYPES else stamped
+
+    def take_available(self, timeout_s: float) -> int:
+        """Wait up to ``timeout_s`` for data, then take everything ready; returns the number taken."""
+        ws = self._wait_set
+        ws.clear_entities()
+        for _sub, handle, _h in self._entries:
+            ws.add_subscription(handle)
+        ws.wait(int(timeout_s * 1e9))
+        ready = ws.get_ready_entities("subscription")
+        if not ready:
+            return 0
+        n = 0
+        for sub, handle, handler in self._entries:
+            if handle.pointer in ready:
+                msg_type = sub.msg_type
+                while (taken := handle.take_message(msg_type, True)) is not None:
+                    handler(taken[0], taken[1])
+                    n += 1
+        self.messages_taken += n
+        return n
+
+    def close(self) -> dict[str, int]:
+        """Write held header-less messages, close the bag, log and return the per-topic counts."""
+        if self._closed:
+            return dict(self.writer.counter.written)
+        self._closed = True
+        for stamp, (topic, payload) in self._clock.release_all():
+            self.writer.write(topic, stamp, payload)
+        written = self.writer.close()
+        received = self.writer.counter.received
+        lines = [f"  {n}: {received[n]}" for n in sorted(received)]
+        self.get_logger().info(
+            f"bag closed: {self.writer.path} ({sum(written.values())} messages, "
+            f"{self.writer.chunks_closed} periodic chunk flushes, {time.process_time():.2f} s CPU)\n"
+            + "\n".join(lines))
+        return written
+
+
+def _unused_callback(_msg: Any) -> None:
+    """Subscriptions need a callback; the recorder takes messages itself (RecorderNode.take_available)."""
+
+
+def record_until(node: RecorderNode, stop: Callable[[], bool]) -> None:
+    """Take messages until ``stop()`` is true, flushing chunks on the wall-clock period."""
+    while not stop():
+        node.take_available(0.05)
+        node.writer.maybe_flush()
+
+
+def drain(node: RecorderNode) -> None:
+    """Take what DDS still holds: until no message arrived for DRAIN_QUIET_S (at most DRAIN_MAX_S)."""
+    start = last_change = time.monotonic()
+    while time.monotonic() - start < DRAIN_MAX_S:
+        if node.take_available(0.02):
+            last_change = time.monotonic()
+        elif time.monotonic() - last_change >= DRAIN_QUIET_S:
+            break
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point ``recorder_node``: record until SIGINT/SIGTERM, then close the bag cleanly."""
+    stop: list[int] = []
+
+    def on_signal(signum: int, _frame: Any) -> None:
+        stop.append(signum)
+
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
+    node: RecorderNode | None = None
+    status = 0
+    try:
+        node = RecorderNode()
+        record_until(node, lambda: bool(stop))
+        drain(node)
+    except Exception as exc:  # noqa: BLE001 - report, still close the bag below
+        print(f"recorder_node: {type(exc).__name__}: {exc}", file=sys.stderr)
+        status = 1
+    finally:
+        if node is not None:
+            node.close()
+            node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
+    return status
+
+
+if __name__ == "__main__":
+    sys.exit(main())
