@@ -1,0 +1,162 @@
+"""The recorder node as a process over DDS: what it writes, SIGTERM closes the bag, SIGKILL loses at most ~1 s.
+
+The publisher side is this test process (rclpy, own context) with the suite's lockstep settings
+(reliable, keep-all writers as the nodes use them); the recorder is the installed ``recorder_node``
+entry point in a private ROS domain.
+"""
+from __future__ import annotations
+
+import signal
+import subprocess
+import time
+from pathlib import Path
+from typing import Any, Iterator
+
+import numpy as np
+import pytest
+
+from auv_eval.bag_reading import SalvageWarning, bag_is_closed, readable_bag, sample_report
+from auv_eval.bag_reader import read_raw_messages
+from auv_msgs_py import conversions as conv
+from auv_msgs_py.cdr import canonical_cdr
+from auv_msgs_py.topics import TOPICS
+
+from ros_process_helpers import VENV_BIN, ros_env, wait_until
+
+DT_NS = 5_000_000
+CLOCK, ODOM, FORCES, PATH = (TOPICS[k].resolve() for k in ("clock", "odom_true", "thruster_forces", "reference_path"))
+
+
+class Publisher:
+    """A test-side node publishing /clock, true odometry, thrust arrays (header-less) and the path."""
+
+    def __init__(self, domain: int) -> None:
+        import rclpy
+        from rclpy.context import Context
+        from rclpy.qos import HistoryPolicy
+
+        from auv_msgs_py.qos import qos_profile
+
+        self.ctx = Context()
+        rclpy.init(context=self.ctx, domain_id=domain)
+        self.node = rclpy.create_node("test_publisher", context=self.ctx)
+        self.pubs: dict[str, Any] = {}
+        for key in ("clock", "odom_true", "thruster_forces", "reference_path"):
+            spec = TOPICS[key]
+            q = qos_profile(spec.qos)
+            if spec.qos in ("lockstep", "clock"):
+                q.history = HistoryPolicy.KEEP_ALL
+            self.pubs[spec.resolve()] = self.node.create_publisher(spec.msg_class(), spec.resolve(), q)
+        self.sent: dict[str, list[bytes]] = {t: [] for t in self.pubs}
+
+    def wait_for_recorder(self, timeout: float = 20.0) -> None:
+        assert wait_until(lambda: all(p.get_subscription_count() >= 1 for p in self.pubs.values()), timeout), \
+            "the recorder's subscriptions did not match"
+
+    def publish(self, topic: str, msg: Any) -> None:
+        from rclpy.serialization import serialize_message
+
+        raw = serialize_message(msg)
+        self.pubs[topic].publish(raw)
+        self.sent[topic].append(raw)
+
+    def step(self, k: int) -> None:
+        t = k * DT_NS
+        self.publish(CLOCK, conv.ns_to_clock(t))
+        self.publish(ODOM, conv.state_to_odometry(np.linspace(0, 1, 12) + k * 1e-3, t))
+        self.publish(FORCES, conv.thrusts_to_float64_multi_array(np.full(6, k * 1e-3)))
+
+    def close(self) -> None:
+        import rclpy
+
+        self.node.destroy_node()
+        rclpy.shutdown(context=self.ctx)
+
+
+@pytest.fixture
+def publisher(domain_id: int) -> Iterator[Publisher]:
+    p = Publisher(domain_id)
+    yield p
+    p.close()
+
+
+def start_recorder(bag: Path, domain: int) -> subprocess.Popen:
+    return subprocess.Popen([str(VENV_BIN / "recorder_node"), "--ros-args", "-p", f"bag_path:={bag}",
+                             "-p", "flush_period:=1.0"], env=ros_env(domain),
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
+def test_sigterm_closes_the_bag_with_every_message_stamped_in_simulated_time(
+        tmp_path: Path, domain_id: int, publisher: Publisher) -> None:
+    bag = tmp_path / "bag"
+    rec = start_recorder(bag, domain_id)
+    try:
+        publisher.wait_for_recorder()
+        path = conv.eta_samples_to_path(np.ones((4, 6)), np.arange(4) * DT_NS, header_stamp_ns=0)
+        publisher.publish(PATH, path)
+        n = 400
+        for k in range(n):
+            publisher.step(k)
+            if k % 50 == 0:
+                time.sleep(0.005)
+        time.sleep(0.5)
+        rec.send_signal(signal.SIGTERM)
+        out, _ = rec.communicate(timeout=20)
+    finally:
+        if rec.poll() is None:
+            rec.kill()
+            rec.wait()
+    assert rec.returncode == 0, out
+    assert "bag closed" in out
+    assert bag_is_closed(bag)
+    report = sample_report(bag, DT_NS)
+    for topic in (CLOCK, ODOM, FORCES):
+        assert report[topic].count == n and report[topic].complete, (topic, report[topic])
+        assert report[topic].last_ns == (n - 1) * DT_NS
+    assert report[PATH].count == 1
+    raw = read_raw_messages(bag)
+    # header-less thrust arrays: bag time = the /clock published just before them (step k)
+    assert [m.timestamp for m in raw[FORCES]] == [k * DT_NS for k in range(n)]
+    # payloads: the published values, padding zeroed (= auv_msgs_py.cdr.canonical_cdr)
+    for topic, mtype in ((ODOM, "nav_msgs/msg/Odometry"), (FORCES, "std_msgs/msg/Float64MultiArray"),
+                         (CLOCK, "rosgraph_msgs/msg/Clock")):
+        assert [m.data for m in raw[topic]] == [canonical_cdr(b, mtype) for b in publisher.sent[topic]]
+    counts = (tmp_path / "bag_counts.json").read_text()
+    assert '"closed_cleanly": true' in counts and f'"{ODOM}": {n}' in counts
+
+
+def test_sigkill_leaves_a_bag_salvaged_up_to_about_one_second_before_the_kill(
+        tmp_path: Path, domain_id: int, publisher: Publisher) -> None:
+    bag = tmp_path / "bag"
+    rec = start_recorder(bag, domain_id)
+    sent_at: list[float] = []
+    try:
+        publisher.wait_for_recorder()
+        t0 = time.monotonic()
+        k = 0
+        while time.monotonic() - t0 < 3.5:
+            publisher.step(k)
+            sent_at.append(time.monotonic())
+            k += 1
+            time.sleep(0.002)
+        t_kill = time.monotonic()
+        rec.send_signal(signal.SIGKILL)
+        rec.wait(timeout=10)
+    finally:
+        if rec.poll() is None:
+            rec.kill()
+            rec.wait()
+    assert not bag_is_closed(bag)
+    with pytest.warns(SalvageWarning):
+        salvaged = readable_bag(bag)
+    report = sample_report(salvaged, DT_NS)
+    clock = report[CLOCK]
+    assert clock.complete and clock.first_ns == 0
+    kept = clock.count
+    lost_s = t_kill - sent_at[kept - 1] if kept else float("inf")
+    older_than_1_2s = sum(1 for t in sent_at if t < t_kill - 1.2)
+    assert kept >= older_than_1_2s, f"kept {kept} steps, but {older_than_1_2s} were published > 1.2 s before the kill"
+    print(f"kill: kept {kept} of {len(sent_at)} steps, lost the last {lost_s:.2f} s")
+    assert lost_s <= 1.2
+    for topic in (ODOM, FORCES):
+        assert report[topic].count == kept and report[topic].complete
