@@ -6,7 +6,8 @@ in-process runner. Each message is taken serialized (``raw=True``), its padding 
 (cdr_padding.CanonicalBytes, the canonical bytes of auv_msgs_py.cdr, as the runner's bag writer
 does) and written with bag time =
 ``header.stamp`` (``Clock.clock`` for /clock; for the header-less Float64MultiArray / Float64
-topics the /clock value current when they were published, recording/clock_association.py).
+topics the /clock value current when they were published, matched by DDS source timestamps to
+/clock and the true odometry, recording/clock_association.py).
 
 Parameters: ``bag_path`` (required, must not exist), ``topic_prefix``, ``scenario_file`` (only its
 ``simulation.time_mode``: realtime odometry is best-effort), ``time_mode`` (overrides the file),
@@ -40,6 +41,9 @@ from .recording.clock_association import ClockAssociation
 
 #: Message types whose payload starts with a Time (header.stamp or Clock.clock).
 HEADERLESS_TYPES = frozenset({"std_msgs/msg/Float64MultiArray", "std_msgs/msg/Float64"})
+#: Stamped topics that, like /clock, the simulator publishes at the start of each step: references
+#: for the bag time of header-less messages (recording/clock_association.py).
+STEP_REFERENCE_KEYS = frozenset({"odom_true"})
 #: After a stop request, keep taking until DDS has been quiet this long (s) ...
 DRAIN_QUIET_S = 0.3
 #: ... but no longer than this (s).
@@ -149,8 +153,17 @@ class RecorderNode(Node):
                                                           (name, canonical(data, msg_type, name))):
                 writer.write(topic, stamp, payload)
 
+        def step_reference(data: bytes, info: Any) -> None:
+            writer.count_received(name)
+            t = leading_time_ns(data)
+            writer.write(name, t, canonical(data, msg_type, name))
+            for stamp, (topic, payload) in clock.add_reference(name, info["source_timestamp"], t):
+                writer.write(topic, stamp, payload)
+
         if spec.key == "clock":
             return clock_msg
+        if spec.key in STEP_REFERENCE_KEYS:
+            return step_reference
         return headerless if msg_type in HEADERLESS_TYPES else stamped
 
     def take_available(self, timeout_s: float) -> int:

@@ -114,3 +114,24 @@ def test_topics_without_messages_get_no_connection(tmp_path: Path) -> None:
         w.write("/clock", k * DT_NS, serialize_message(conv.ns_to_clock(k * DT_NS)))
     w.close()
     assert set(sample_report(tmp_path / "bag", DT_NS)) == {"/clock"}
+
+
+def test_a_command_published_between_the_state_and_the_clock_of_a_step_belongs_to_that_step() -> None:
+    # The simulator publishes x_k (odometry) then /clock t_k; preempted in between, the command of
+    # step k (computed from x_k) can be published before /clock t_k. The recorder may also take the
+    # odometry of a step after that step's /clock.
+    a: ClockAssociation[str] = ClockAssociation()
+    a.add_reference("odom", 100, 0)
+    a.add_clock(110, 0)
+    a.add_reference("odom", 200, DT_NS)
+    assert a.add_item(250, "f1") == []  # after x_1, /clock 1 not seen yet: held
+    assert a.add_clock(300, DT_NS) == []  # the odometry stream is not past 250 yet: still held
+    assert a.add_reference("odom", 400, 2 * DT_NS) == [(DT_NS, "f1")]
+
+    b: ClockAssociation[str] = ClockAssociation()
+    b.add_clock(110, 0)
+    b.add_reference("odom", 100, 0)
+    assert b.add_item(250, "f1") == []
+    assert b.add_clock(310, DT_NS) == []
+    assert b.add_reference("odom", 200, DT_NS) == []  # taken late, inserted in source order
+    assert b.add_reference("odom", 400, 2 * DT_NS) == [(DT_NS, "f1")]
