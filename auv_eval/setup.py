@@ -22,5 +22,6 @@ setup(
     license="Apache-2.0",
     python_requires=">=3.11",
     entry_points={"console_scripts": ["auv-experiment = auv_eval.experiment_cli:main",
-                                    "recorder_node = auv_eval.recorder_node:main"]},
+                                    "recorder_node = auv_eval.recorder_node:main",
+                                    "auv-evaluate = auv_eval.evaluate_cli:main"]},
 )

@@ -78,6 +78,17 @@ class OpenedBag:
         wanted = [t for t in dict.fromkeys(topics) if t in self.topics]
         if self.mode == "salvage":
             return _salvage_read(self, wanted, progress)
+        if self.storage == "mcap" and len(self.storage_files) == 1:
+            from .mcap_index_reader import read_indexed
+
+            fast = read_indexed(self.storage_files[0], wanted)
+            if fast is not None and all(t in fast and len(fast[t].datas) == self.topics[t].count
+                                        and fast[t].msgtype == self.topics[t].msgtype for t in wanted):
+                self.close()
+                if progress is not None:
+                    n = sum(len(fast[t].datas) for t in wanted)
+                    progress(n, n)
+                return {t: fast[t] for t in wanted}
         return _rosbags_read(self, wanted, progress)
 
 
@@ -165,7 +176,7 @@ def open_bag(path: str | os.PathLike[str]) -> OpenedBag:
     if topics is not None:
         return OpenedBag(p, (p,), kind, "rosbags", topics, reader_path=p, _reader=reader)
     if kind == "mcap":
-        return _open_salvage(p, [p], [f"{p.name} is incomplete ({err}); the writer was probably killed"])
+        return _open_salvage(p, [p], f"{p.name} has no valid summary ({err})")
     raise EvaluationInputError(p, f"cannot read the sqlite3 bag ({err})")
 
 
@@ -178,7 +189,7 @@ def _open_directory(p: Path) -> OpenedBag:
             return OpenedBag(p, tuple(files), _kind_of(files), "rosbags", topics, reader_path=p, _reader=reader)
         if not files:
             raise EvaluationInputError(p, f"metadata.yaml names no readable storage file ({err})")
-        reason = f"rosbags cannot open it ({err})"
+        reason = f"rosbags cannot open the bag ({err})"
     else:
         if not files:
             raise EvaluationInputError(p, "no rosbag2 bag here (no metadata.yaml, .mcap or .db3 file)")
@@ -197,8 +208,9 @@ def _open_directory(p: Path) -> OpenedBag:
         if topics is not None:
             return OpenedBag(p, tuple(files), "mcap", "rosbags", topics, [f"{reason}: read {files[0].name} directly"],
                              reader_path=files[0], _reader=reader)
-        return _open_salvage(p, files, [f"{reason}; {files[0].name} is incomplete ({err2}); the writer was probably killed"])
-    return _open_salvage(p, files, [f"{reason}: read {len(files)} MCAP files sequentially"])
+        why = "" if meta.exists() else "metadata.yaml is missing and "
+        return _open_salvage(p, files, f"{why}{files[0].name} has no valid summary ({err2})")
+    return _open_salvage(p, files, f"{reason}: read {len(files)} MCAP files sequentially")
 
 
 def _kind_of(files: list[Path]) -> str:
@@ -284,7 +296,8 @@ def _salvage_scan(files: list[Path], wanted: set[str] | None, progress: Progress
     return topics, raw, last, stop
 
 
-def _open_salvage(path: Path, files: list[Path], warnings: list[str]) -> OpenedBag:
+def _open_salvage(path: Path, files: list[Path], why: str) -> OpenedBag:
+    """A bag rosbags cannot open, read sequentially: one warning says why and how much was recovered."""
     for f in files:
         if _first_bytes(f, len(MCAP_MAGIC)) != MCAP_MAGIC:
             raise EvaluationInputError(f, "not a valid .mcap file (bad magic bytes)")
@@ -292,10 +305,11 @@ def _open_salvage(path: Path, files: list[Path], warnings: list[str]) -> OpenedB
     total = sum(t.count for t in topics.values())
     if total == 0:
         raise EvaluationInputError(path, "no complete message in the MCAP data (truncated before the first closed chunk)")
-    where = f"up to bag time {last * 1e-9:.3f} s" if last is not None else ""
-    warnings = warnings + [f"partially written bag: evaluated {total} complete messages {where}".strip()
-                           + (f" (stopped at: {stop})" if stop else "")]
-    return OpenedBag(path, tuple(files), "mcap", "salvage", topics, warnings)
+    where = f" up to bag time {last * 1e-9:.3f} s" if last is not None else ""
+    stopped = f", reading stopped at {stop}" if stop else ""
+    warning = (f"partially written bag (writer killed?): {why}; evaluated the {total} complete messages{where}"
+               f"{stopped}")
+    return OpenedBag(path, tuple(files), "mcap", "salvage", topics, [warning])
 
 
 def _salvage_read(bag: OpenedBag, wanted: list[str], progress: Progress | None) -> dict[str, RawTopic]:

@@ -25,12 +25,16 @@ class PublishedTable:
     title: str
     scenarios: tuple[str, ...]
     rms: Mapping[str, Mapping[str, float]]
+    notes: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
 class PublishedTables:
+    """Every published table, the notes that apply to all of them and the run length they cover (s)."""
+
     tables: tuple[PublishedTable, ...]
     notes: tuple[str, ...]
+    duration: float
 
     def for_scenario(self, scenario: str | None) -> PublishedTable | None:
         """The table published for ``scenario`` (None if the paper has none, e.g. regulation)."""
@@ -51,8 +55,10 @@ def _parse(doc: Mapping[str, object]) -> PublishedTables:
             if len(values) != len(AXES):
                 raise ValueError(f"{DATA_FILE}: table {t['id']} {ctrl} has {len(values)} values, expected 6")
             rms[str(ctrl)] = {a: float(v) for a, v in zip(AXES, values)}
-        tables.append(PublishedTable(str(t["id"]), str(t["title"]), tuple(t["scenarios"]), rms))
-    return PublishedTables(tuple(tables), tuple(str(n) for n in doc.get("notes", [])))  # type: ignore[union-attr]
+        tables.append(PublishedTable(str(t["id"]), str(t["title"]), tuple(t["scenarios"]), rms,
+                                     tuple(str(n) for n in t.get("notes") or ())))
+    return PublishedTables(tuple(tables), tuple(str(n) for n in doc.get("notes") or ()),  # type: ignore[union-attr]
+                           float(doc["duration"]))  # type: ignore[arg-type]
 
 
 @lru_cache(maxsize=1)
