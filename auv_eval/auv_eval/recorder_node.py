@@ -6,8 +6,10 @@ in-process runner. Each message is taken serialized (``raw=True``), its padding 
 (cdr_padding.CanonicalBytes, the canonical bytes of auv_msgs_py.cdr, as the runner's bag writer
 does) and written with bag time =
 ``header.stamp`` (``Clock.clock`` for /clock; for the header-less Float64MultiArray / Float64
-topics the /clock value current when they were published, matched by DDS source timestamps to
-/clock and the true odometry, recording/clock_association.py).
+topics the stamp of the JointState thrust record their publisher sends with them, paired by DDS
+publication sequence number, recording/sequence_pairing.py; without such a sibling, the /clock
+value current when they were published, matched by DDS source timestamps to /clock and the true
+odometry, recording/clock_association.py).
 
 Parameters: ``bag_path`` (required, must not exist), ``topic_prefix``, ``scenario_file`` (only its
 ``simulation.time_mode``: realtime odometry is best-effort), ``time_mode`` (overrides the file),
@@ -38,12 +40,16 @@ from .cdr_padding import CanonicalBytes
 from .recording.cdr_stamp import leading_time_ns
 from .recording.chunked_bag_writer import DEFAULT_FLUSH_PERIOD_S, ChunkedBagWriter
 from .recording.clock_association import ClockAssociation
+from .recording.sequence_pairing import SequencePairing
 
 #: Message types whose payload starts with a Time (header.stamp or Clock.clock).
 HEADERLESS_TYPES = frozenset({"std_msgs/msg/Float64MultiArray", "std_msgs/msg/Float64"})
 #: Stamped topics that, like /clock, the simulator publishes at the start of each step: references
 #: for the bag time of header-less messages (recording/clock_association.py).
 STEP_REFERENCE_KEYS = frozenset({"odom_true"})
+#: Header-less topic key -> the stamped topic its publisher sends with it every step (same forces):
+#: bag time by publication sequence number (recording/sequence_pairing.py).
+HEADERLESS_SIBLINGS = {"thruster_forces": "thruster_forces_stamped", "thruster_cmd_thrust": "thruster_forces_stamped"}
 #: After a stop request, keep taking until DDS has been quiet this long (s) ...
 DRAIN_QUIET_S = 0.3
 #: ... but no longer than this (s).
@@ -104,6 +110,9 @@ class RecorderNode(Node):
         Path(bag_path).parent.mkdir(parents=True, exist_ok=True)
         self.writer = ChunkedBagWriter(bag_path, flush_period, counts_file or None)
         self._clock: ClockAssociation[tuple[str, bytes]] = ClockAssociation()
+        # one pairing per stamped sibling; items are (source timestamp, topic, payload)
+        self._pairing: dict[str, SequencePairing[tuple[int, str, bytes]]] = {}
+        self._unpaired_topics: set[str] = set()
         self._canonical = CanonicalBytes()
         self.messages_taken = 0
         self._closed = False
@@ -111,6 +120,9 @@ class RecorderNode(Node):
         topics = concrete_topics(prefix)
         if not record_diagnostics:
             topics = {n: s for n, s in topics.items() if s.key != "diagnostics"}
+        recorded_keys = {s.key for s in topics.values()}
+        for sibling in set(HEADERLESS_SIBLINGS.values()) & recorded_keys:
+            self._pairing[sibling] = SequencePairing()
         # /clock first: header-less messages are released by the /clock that follows them.
         order = sorted(topics, key=lambda n: topics[n].key != "clock")
         self._entries: list[tuple[Any, Any, Callable[[bytes, Any], None]]] = []
@@ -153,6 +165,29 @@ class RecorderNode(Node):
                                                           (name, canonical(data, msg_type, name))):
                 writer.write(topic, stamp, payload)
 
+        pairing = self._pairing.get(HEADERLESS_SIBLINGS.get(spec.key, ""))
+        unpaired = self._unpaired_topics
+
+        def headerless_paired(data: bytes, info: Any) -> None:
+            if name in unpaired:
+                headerless(data, info)
+                return
+            writer.count_received(name)
+            item = (info["source_timestamp"], name, canonical(data, msg_type, name))
+            for stamp, (_source, topic, payload) in pairing.add_item(info["publication_sequence_number"], item):
+                writer.write(topic, stamp, payload)
+            if pairing.overflowing:
+                self._give_up_pairing(pairing)
+
+        own_pairing = self._pairing.get(spec.key)
+
+        def sibling(data: bytes, info: Any) -> None:
+            writer.count_received(name)
+            t = leading_time_ns(data)
+            writer.write(name, t, canonical(data, msg_type, name))
+            for stamp, (_source, topic, payload) in own_pairing.add_sibling(info["publication_sequence_number"], t):
+                writer.write(topic, stamp, payload)
+
         def step_reference(data: bytes, info: Any) -> None:
             writer.count_received(name)
             t = leading_time_ns(data)
@@ -164,7 +199,20 @@ class RecorderNode(Node):
             return clock_msg
         if spec.key in STEP_REFERENCE_KEYS:
             return step_reference
-        return headerless if msg_type in HEADERLESS_TYPES else stamped
+        if own_pairing is not None:
+            return sibling
+        if msg_type in HEADERLESS_TYPES:
+            return headerless_paired if pairing is not None else headerless
+        return stamped
+
+    def _give_up_pairing(self, pairing: SequencePairing[tuple[int, str, bytes]]) -> None:
+        """No sibling for many items: match those topics by time from now on (clock_association)."""
+        for source, topic, payload in pairing.take_unpaired():
+            self._unpaired_topics.add(topic)
+            for stamp, (t, p) in self._clock.add_item(source, (topic, payload)):
+                self.writer.write(t, stamp, p)
+        self.get_logger().warning(
+            f"no stamped sibling for {sorted(self._unpaired_topics)}: their bag times now come from /clock")
 
     def take_available(self, timeout_s: float) -> int:
         """Wait up to ``timeout_s`` for data, then take everything ready; returns the number taken."""
@@ -191,6 +239,10 @@ class RecorderNode(Node):
         if self._closed:
             return dict(self.writer.counter.written)
         self._closed = True
+        for pairing in self._pairing.values():
+            for source, topic, payload in pairing.take_unpaired():
+                for stamp, (t, p) in self._clock.add_item(source, (topic, payload)):
+                    self.writer.write(t, stamp, p)
         for stamp, (topic, payload) in self._clock.release_all():
             self.writer.write(topic, stamp, payload)
         written = self.writer.close()

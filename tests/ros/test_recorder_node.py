@@ -24,11 +24,13 @@ from auv_msgs_py.topics import TOPICS
 from ros_process_helpers import VENV_BIN, ros_env, wait_until
 
 DT_NS = 5_000_000
-CLOCK, ODOM, FORCES, PATH = (TOPICS[k].resolve() for k in ("clock", "odom_true", "thruster_forces", "reference_path"))
+CLOCK, ODOM, FORCES, FORCES_STAMPED, PATH = (
+    TOPICS[k].resolve() for k in ("clock", "odom_true", "thruster_forces", "thruster_forces_stamped", "reference_path"))
 
 
 class Publisher:
-    """A test-side node publishing /clock, true odometry, thrust arrays (header-less) and the path."""
+    """A test-side node publishing /clock, true odometry, the path and, like the controller, the
+    header-less thrust array followed by its stamped JointState record."""
 
     def __init__(self, domain: int) -> None:
         import rclpy
@@ -41,7 +43,7 @@ class Publisher:
         rclpy.init(context=self.ctx, domain_id=domain)
         self.node = rclpy.create_node("test_publisher", context=self.ctx)
         self.pubs: dict[str, Any] = {}
-        for key in ("clock", "odom_true", "thruster_forces", "reference_path"):
+        for key in ("clock", "odom_true", "thruster_forces", "thruster_forces_stamped", "reference_path"):
             spec = TOPICS[key]
             q = qos_profile(spec.qos)
             if spec.qos in ("lockstep", "clock"):
@@ -64,7 +66,9 @@ class Publisher:
         t = k * DT_NS
         self.publish(CLOCK, conv.ns_to_clock(t))
         self.publish(ODOM, conv.state_to_odometry(np.linspace(0, 1, 12) + k * 1e-3, t))
-        self.publish(FORCES, conv.thrusts_to_float64_multi_array(np.full(6, k * 1e-3)))
+        f = np.full(6, k * 1e-3)
+        self.publish(FORCES, conv.thrusts_to_float64_multi_array(f))
+        self.publish(FORCES_STAMPED, conv.thrusts_to_joint_state(f, t))
 
     def close(self) -> None:
         import rclpy
@@ -110,12 +114,12 @@ def test_sigterm_closes_the_bag_with_every_message_stamped_in_simulated_time(
     assert "bag closed" in out
     assert bag_is_closed(bag)
     report = sample_report(bag, DT_NS)
-    for topic in (CLOCK, ODOM, FORCES):
+    for topic in (CLOCK, ODOM, FORCES, FORCES_STAMPED):
         assert report[topic].count == n and report[topic].complete, (topic, report[topic])
         assert report[topic].last_ns == (n - 1) * DT_NS
     assert report[PATH].count == 1
     raw = read_raw_messages(bag)
-    # header-less thrust arrays: bag time = the /clock published just before them (step k)
+    # header-less thrust arrays: bag time = the stamp of their JointState sibling (step k)
     assert [m.timestamp for m in raw[FORCES]] == [k * DT_NS for k in range(n)]
     # payloads: the published values, padding zeroed (= auv_msgs_py.cdr.canonical_cdr)
     for topic, mtype in ((ODOM, "nav_msgs/msg/Odometry"), (FORCES, "std_msgs/msg/Float64MultiArray"),
@@ -158,5 +162,5 @@ def test_sigkill_leaves_a_bag_salvaged_up_to_about_one_second_before_the_kill(
     assert kept >= older_than_1_2s, f"kept {kept} steps, but {older_than_1_2s} were published > 1.2 s before the kill"
     print(f"kill: kept {kept} of {len(sent_at)} steps, lost the last {lost_s:.2f} s")
     assert lost_s <= 1.2
-    for topic in (ODOM, FORCES):
+    for topic in (ODOM, FORCES, FORCES_STAMPED):
         assert report[topic].count == kept and report[topic].complete

@@ -135,3 +135,22 @@ def test_a_command_published_between_the_state_and_the_clock_of_a_step_belongs_t
     assert b.add_clock(310, DT_NS) == []
     assert b.add_reference("odom", 200, DT_NS) == []  # taken late, inserted in source order
     assert b.add_reference("odom", 400, 2 * DT_NS) == [(DT_NS, "f1")]
+
+
+def test_header_less_messages_take_the_stamp_of_the_sibling_with_their_sequence_number() -> None:
+    from auv_eval.recording.sequence_pairing import SequencePairing
+
+    p: SequencePairing[str] = SequencePairing(max_unpaired=3)
+    # step 0: the thrust array (no stamp) is published before its stamped record
+    assert p.add_item(1, "forces#1") == []
+    assert p.add_sibling(1, 0) == [(0, "forces#1")]
+    # per-thruster messages of step 0 taken after the record, even after step 1's record
+    assert p.add_sibling(2, DT_NS) == []
+    assert p.add_item(1, "port#1") == [(0, "port#1")]
+    assert p.add_item(2, "port#2") == [(DT_NS, "port#2")]
+    # a writer whose sibling never comes: held, then reported as overflowing
+    for seq in (10, 11, 12, 13):
+        assert p.add_item(seq, f"orphan#{seq}") == []
+    assert p.overflowing
+    assert p.take_unpaired() == ["orphan#10", "orphan#11", "orphan#12", "orphan#13"]
+    assert p.pending_count == 0 and not p.overflowing
