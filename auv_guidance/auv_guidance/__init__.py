@@ -5,10 +5,11 @@ MODEL.md section 3: the authors' waypoint generator, the paper's spiral and regu
 from .heading import authors_heading, tangent_heading, wrap_to_pi
 from .reference import Reference
 from .setpoints import paper_initial_state, regulation_setpoints
-from .spiral import paper_spiral, spiral_waypoints
+from .spiral import AUTHORS_SPIRAL_SPEED, paper_spiral, spiral_waypoints
 from .waypoint_trajectory import waypoint_trajectory
 
 __all__ = [
+    "AUTHORS_SPIRAL_SPEED",
     "Reference",
     "authors_heading",
     "paper_initial_state",

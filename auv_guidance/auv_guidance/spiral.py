@@ -22,6 +22,12 @@ FloatArray = NDArray[np.float64]
 
 HeadingChoice = Literal["authors", "spline_tangent"]
 
+AUTHORS_SPIRAL_SPEED: dict[int, float] = {8: 0.122, 16: 0.1248}
+"""The generator speeds the authors' code uses (MODEL.md section 3), by number of segments: the chord
+speeds of ``spiral_chord_speed`` truncated. The published MRAFC rows of Tables I-II follow to four
+digits with 0.122 m/s for 8 segments; the exact chord speed 0.12246 m/s (``speed=None``) puts them
+about 0.5 % high. Pass ``speed=AUTHORS_SPIRAL_SPEED[segments]`` to reproduce the paper."""
+
 
 @dataclass(frozen=True, eq=False)
 class SpiralWaypoints:
@@ -63,7 +69,8 @@ def spiral_waypoints(
 
     ``speed=None`` takes the total horizontal chord length of these waypoints over tf (equal to
     ``spiral_chord_speed``: every chord is the same); pass a number to override it (e.g. the
-    authors' rounded 0.122, with which the reference ends ~0.06 m of s short of the last waypoint).
+    authors' rounded 0.122 = ``AUTHORS_SPIRAL_SPEED[8]``, with which the reference ends ~0.06 m of s
+    short of the last waypoint; the published tables were produced with it).
     """
     if not (isinstance(segments, int) and segments >= 2):
         raise ValueError(f"segments must be an integer >= 2, got {segments!r}")
@@ -109,6 +116,9 @@ def paper_spiral(
     advance_first: bool = False,
 ) -> Reference:
     """The paper's spiral reference on t_k = k dt (25 001 samples by default); nu is feed-forward.
+
+    Speed: ``None`` (default) = the exact chord speed; the authors' code, and so the published
+    tables, use the truncated ``AUTHORS_SPIRAL_SPEED[segments]`` (0.122 m/s for 8 segments).
 
     Heading (eta[:, 5]), both wrapped to (-pi, pi] and with phi = theta = 0:
       - "authors" (default): psi = atan2(cx - x, y - cy) at the reference point, the tangent of the

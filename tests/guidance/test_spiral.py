@@ -258,3 +258,14 @@ def test_feed_forward_accelerations_integrate_to_the_velocities(fixture: str, re
     integral = np.cumsum(0.5 * (ref.nu_dot[1:] + ref.nu_dot[:-1]) * DT, axis=0)
     np.testing.assert_allclose(integral, ref.nu[1:] - ref.nu[0], atol=2e-5)
     assert np.max(np.abs(ref.nu_dot)) > 1e-4  # not trivially zero
+
+
+def test_authors_speeds_are_the_truncated_chord_speeds() -> None:
+    """MODEL.md section 3: 0.122 m/s (8 segments) and 0.1248 m/s (16) are the chord speeds
+    2 r sin(pi/n) n / tf = 0.12246 and 0.12486 m/s truncated to the published digits."""
+    from auv_guidance import AUTHORS_SPIRAL_SPEED
+    from auv_guidance.spiral import spiral_chord_speed
+
+    assert AUTHORS_SPIRAL_SPEED == {8: 0.122, 16: 0.1248}
+    assert math.floor(spiral_chord_speed(8) * 1e3) / 1e3 == AUTHORS_SPIRAL_SPEED[8]
+    assert math.floor(spiral_chord_speed(16) * 1e4) / 1e4 == AUTHORS_SPIRAL_SPEED[16]
