@@ -29,7 +29,7 @@ class MracConfig:
     gamma_e: float = 400.0
     gamma_x: float = 0.75
     gamma_u: float = 17.0
-    compensator_input: Literal["demanded", "achieved"] = "demanded"
+    compensator_input: Literal["demanded", "achieved"] = "achieved"
     heading_position: Literal["model", "plant"] = "model"
     period: float | None = None
     max_step: float = 0.1

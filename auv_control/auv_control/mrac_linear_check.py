@@ -19,7 +19,6 @@ Two readings of MODEL.md make this variant follow the published MRAC rows (see t
 """
 from __future__ import annotations
 
-from dataclasses import replace
 from typing import Any, Callable
 
 import numpy as np
@@ -31,8 +30,8 @@ from auv_control.reference_state import reference_state
 
 
 def authors_mrac_config() -> MracConfig:
-    """The law's settings for this variant: the authors' gains, compensator on the saturated u."""
-    return replace(MracConfig(), compensator_input="achieved")
+    """The law's settings for this variant: the authors' gains, compensator on the saturated u (the default)."""
+    return MracConfig()
 
 
 def authors_linear_mrac(models: DesignModels, allocation: Any, eta_ref: np.ndarray, dt: float, x0: np.ndarray,

@@ -20,7 +20,7 @@ controllers:
     gamma_e: 400.0
     gamma_x: 0.75
     gamma_u: 17.0
-    compensator_input: demanded   # the compensator is driven by the demanded u (or "achieved")
+    compensator_input: achieved   # the compensator sees the saturated u the plant gets (authors saturate inside the controller, MODEL.md 2)
     heading_position: model       # where the "authors" heading is evaluated: model or plant
     period: null
     max_step: 0.1
