@@ -4,12 +4,10 @@ from __future__ import annotations
 
 import csv
 import json
-import math
 import shutil
 import sys
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from auv_eval.evaluate_cli import main
@@ -37,7 +35,8 @@ def evaluate(capsys: pytest.CaptureFixture[str], *args: str) -> tuple[int, str]:
     return code, capsys.readouterr().err
 
 
-def assert_same_metrics(ours: dict, runner: dict, keys: tuple[str, ...] = SAME_NUMBERS, psi_key: str | None = None) -> None:
+def assert_same_metrics(ours: dict, runner: dict, keys: tuple[str, ...] = SAME_NUMBERS, psi_key: str | None = None,
+                        values: tuple[str, ...] = SAME_VALUES) -> None:
     """``psi_key``: the runner's key holding the psi RMS to expect (psi of the other keys is then not compared)."""
     for key in keys:
         for axis, value in runner[key].items():
@@ -45,7 +44,7 @@ def assert_same_metrics(ours: dict, runner: dict, keys: tuple[str, ...] = SAME_N
                 continue
             ref = runner[psi_key][axis] if (psi_key and axis == "psi") else value
             assert ours[key][axis] == pytest.approx(ref, abs=TOL, rel=TOL), (key, axis)
-    for key in SAME_VALUES:
+    for key in values:
         if isinstance(runner[key], float):
             assert ours[key] == pytest.approx(runner[key], abs=TOL), key
         else:
@@ -83,8 +82,8 @@ def test_tables_have_the_papers_layout_and_published_numbers(suite_report: Path)
     # controllers as columns, each with the published value and the deviation (--compare)
     assert header.split(" | ")[1:4] == ["LQR", "LQR paper", "Δ %"]
     assert "MRAFC paper" in header
-    rows = [line for line in md.splitlines() if line.startswith("| ") and "(rad)" in line or line.startswith("| x (m)")]
-    assert any(r.startswith("| x (m) |") and "0.6112" in r and "0.0654" in r for r in rows)  # Table I, x row
+    x_row = next(line for line in md.splitlines() if line.startswith("| x (m) |"))
+    assert "0.6112" in x_row and "0.0654" in x_row  # Table I, x row: LQR and MRAFC published values
     assert "Table I" in md and "wrapped" in md
     for heading in ("Max abs error", "IAE", "Thrust, saturation, chattering, divergence"):
         assert heading in md
@@ -232,3 +231,30 @@ def test_progress_lines_on_long_inputs(suite_out: Path, tmp_path: Path, capsys: 
 def test_console_script_is_installed() -> None:
     script = Path(sys.executable).parent / "auv-evaluate"
     assert script.exists(), "pip install -e auv_eval did not install the auv-evaluate entry point"
+
+
+def test_posestamped_state_and_auto_enu_detection(suite_out: Path, tmp_path: Path,
+                                                  capsys: pytest.CaptureFixture[str]) -> None:
+    """A stack that logs its pose as PoseStamped in ENU (frame 'odom'): poses are enough for the errors."""
+    from rosbags.typesys import Stores, get_typestore
+
+    ts = get_typestore(Stores.ROS2_JAZZY)
+    PoseStamped, Pose = ts.types["geometry_msgs/msg/PoseStamped"], ts.types["geometry_msgs/msg/Pose"]
+    src = suite_out / "paper_ideal" / "mrac"
+    state, ref = TOPICS["odom_true"].name, TOPICS["reference_state"].name
+
+    def as_pose(_t: int, m):
+        m = odometry_to_enu(m)
+        return PoseStamped(header=m.header, pose=Pose(position=m.pose.pose.position, orientation=m.pose.pose.orientation))
+
+    rewrite_bag(src / "bag", tmp_path / "b", keep=[state, ref], transform={ref: odometry_to_enu},
+                retype={state: ("geometry_msgs/msg/PoseStamped", as_pose)})
+    code, err = evaluate(capsys, str(tmp_path / "b"), "--out", str(tmp_path / "r"), "--no-figures")
+    assert code == 0, err
+    assert "read as ENU/FLU" in err  # auto: the frame id 'odom' has no _ned suffix, and the user is told
+    (entry,) = report_runs(tmp_path / "r").values()
+    runner = json.loads((src / "metrics.json").read_text())
+    assert_same_metrics(entry["metrics"], runner, keys=("rms",), psi_key="rms_guidance",
+                        values=("samples", "duration", "diverged"))
+    assert entry["metrics"]["saturation_fraction"] is None
+    assert any("no body velocities" in s for s in entry["skipped"])

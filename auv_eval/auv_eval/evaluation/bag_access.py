@@ -250,7 +250,7 @@ def _rosbags_read(bag: OpenedBag, wanted: list[str], progress: Progress | None) 
 
 
 # ----------------------------------------------------------------------------------- salvage path
-def _salvage_scan(files: list[Path], wanted: set[str] | None, progress: Progress | None = None
+def _salvage_scan(files: list[Path], wanted: set[str] | None, progress: Progress | None = None, total: int = 0
                   ) -> tuple[dict[str, TopicInfo], dict[str, RawTopic], int | None, str | None]:
     """Sequential read of MCAP files: (topics, raw messages of ``wanted`` (None: count only), last log time, stop reason)."""
     from mcap.records import Channel, Message, Schema
@@ -280,7 +280,7 @@ def _salvage_scan(files: list[Path], wanted: set[str] | None, progress: Progress
                             rt.datas.append(rec.data)
                         n += 1
                         if progress is not None and n % 20000 == 0:
-                            progress(n, 0)
+                            progress(n, total)
                     elif isinstance(rec, Schema):
                         schemas[rec.id] = rec.name
                     elif isinstance(rec, Channel):
@@ -313,7 +313,10 @@ def _open_salvage(path: Path, files: list[Path], why: str) -> OpenedBag:
 
 
 def _salvage_read(bag: OpenedBag, wanted: list[str], progress: Progress | None) -> dict[str, RawTopic]:
-    _, raw, _, _ = _salvage_scan(list(bag.storage_files), set(wanted), progress)
+    total = bag.message_count  # the scan passes over every complete message, wanted or not
+    _, raw, _, _ = _salvage_scan(list(bag.storage_files), set(wanted), progress, total)
+    if progress is not None:
+        progress(total, total)
     return {t: raw.get(t, RawTopic(bag.topics[t].msgtype)) for t in wanted}
 
 

@@ -23,7 +23,6 @@ from auv_eval.metrics import (
     max_abs,
     per_axis,
     rms,
-    saturated_samples,
     saturation_fraction,
     tracking_error,
 )
@@ -254,6 +253,6 @@ def divergence_only(t: ArrayLike, x: ArrayLike, position_threshold: float = DEFA
 
 __all__ = [
     "AxisStepResponse", "DEFAULT_SETTLING_BAND", "MIN_STEP_HEIGHT", "divergence_only", "iae",
-    "is_piecewise_constant", "saturated_samples", "step_responses", "step_starts", "thrust_metrics",
+    "is_piecewise_constant", "step_responses", "step_starts", "thrust_metrics",
     "total_variation_rate", "tracking_metrics",
 ]

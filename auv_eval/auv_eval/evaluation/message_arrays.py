@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import lru_cache
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -195,7 +195,5 @@ def thruster_labels(arrays: TopicArrays, default: tuple[str, ...]) -> tuple[str,
     width = arrays.fields["data"].shape[1] if "data" in arrays.fields else 0
     return default if width == len(default) else tuple(f"thruster_{i + 1}" for i in range(width))
 
-
-Decoder = Callable[[str, RawTopic], TopicArrays]
 
 __all__ = ["TopicArrays", "decode_topic", "thruster_labels"]

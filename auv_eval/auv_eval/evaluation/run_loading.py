@@ -25,7 +25,7 @@ from .message_arrays import TopicArrays, decode_topic, thruster_labels
 from .run_data import RunData
 from .run_discovery import RunSource
 from .stamp_alignment import Alignment, align, sort_unique, take
-from .topic_selection import JOINT_STATE, ODOMETRY, ROLES, TopicSelection, topic_selection
+from .topic_selection import JOINT_STATE, ROLES, TopicSelection, topic_selection
 
 Progress = Callable[[int, int], None]
 #: Roles whose gaps remove samples from the evaluation (metrics need them at every sample).
@@ -87,7 +87,11 @@ def topic_convention(arrays: TopicArrays, requested: str, warnings: list[str], r
         return conv
     if len(detected) > 1:
         warnings.append(f"{role}: frame ids {fids} mix conventions; read as {frames.frame_convention(fids[0])}")
-    return frames.frame_convention(fids[0]) if fids else "NED"
+    conv = frames.frame_convention(fids[0]) if fids else "NED"
+    if conv == "ENU" and role in ("state", "reference"):
+        warnings.append(f"{role}: frame ids {fids} have no _ned/_frd suffix: read as ENU/FLU (REP-103); "
+                        "give --convention NED if the bag is NED")
+    return conv
 
 
 def pose_arrays(arrays: TopicArrays, conv: str) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
