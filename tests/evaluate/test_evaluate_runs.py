@@ -208,9 +208,10 @@ def test_regulation_run_reports_settling_and_overshoot(regulation_out: Path, tmp
     entry = report_runs(tmp_path / "r")["short_regulation/mrafc"]
     assert entry["trajectory_kind"] == "regulation"
     steps = entry["metrics"]["steps"]
-    # set points switch after tf/3 and 2 tf/3 with tf = 6 s (MODEL.md section 3): segments start at 0, 2, 4 s
-    assert [round(s["t_start"], 3) for s in steps] == [0.0, 2.005, 4.005] or \
-        [round(s["t_start"], 2) for s in steps] == [0.0, 2.0, 4.0]
+    # eta2 holds for t in (tf/3, 2 tf/3], eta3 after (MODEL.md section 3), tf = 6 s, dt = 5 ms: the first
+    # samples past 2 s and 4 s start the second and third segments
+    assert [s["t_start"] for s in steps] == [0.0, pytest.approx(2.005, abs=1e-9), pytest.approx(4.005, abs=1e-9)]
+    assert set(steps[2]["axes"]) >= {"psi"}  # eta3 turns the heading from 180 to 110 deg
     first = steps[0]["axes"]
     # eta0 = [2.5, -2.5, 0, ...] -> eta1 = [2, -2, 1, ...]: heights from where the vehicle starts
     assert first["x"]["height"] == pytest.approx(-0.5) and first["z"]["height"] == pytest.approx(1.0)

@@ -95,8 +95,12 @@ def test_two_set_points_heights_from_where_the_vehicle_is() -> None:
     y10 = 1 - math.exp(-10.0)
     y = np.where(t >= 10.0, 3.0 - (3.0 - y10) * np.exp(-(t - 10.0)), y)
     eta, eta_ref = _eta_with(1, y), _eta_with(1, ref)
+    eta[:, 0] = 0.5  # x is off its (constant) set point the whole time
     assert step_starts(eta_ref).tolist() == [0, 10000]
     steps = step_responses(t, eta, eta_ref)
+    # x counts in the first segment (the vehicle starts away from it), not at the y step (its set point is unchanged)
+    assert set(steps[0]["axes"]) == {"x", "y"} and set(steps[1]["axes"]) == {"y"}
+    assert steps[0]["axes"]["x"]["height"] == pytest.approx(-0.5) and steps[0]["axes"]["x"]["settling_time"] is None
     assert [s["t_start"] for s in steps] == [0.0, pytest.approx(10.0)]
     assert steps[1]["axes"]["y"]["height"] == pytest.approx(3.0 - y10)
     for s in steps:
@@ -179,3 +183,17 @@ def test_columnar_decoding_equals_rosbags_and_falls_back_when_names_change() -> 
     slow = decode_topic("/m", swapped)
     assert slow.decoder == "rosbags"
     np.testing.assert_array_equal(slow.fields["position"], np.array(rows))  # matched by name
+
+
+def test_plot_envelope_keeps_extremes_and_gaps() -> None:
+    from auv_eval.evaluation.figures import envelope
+
+    t = np.arange(100_000) * DT
+    y = np.sin(t)
+    y[50_000] = 7.0  # a one-sample spike (chattering peak) must survive the decimation
+    y[70_000] = np.nan  # a gap must stay a gap
+    te, ye = envelope(t, y, buckets=500)
+    assert len(te) < 2000 and np.all(np.diff(te) >= 0)
+    assert np.nanmax(ye) == 7.0 and np.nanmin(ye) == pytest.approx(-1.0, abs=1e-6)
+    gaps = te[np.isnan(ye)]
+    assert gaps.size >= 1 and np.all(np.abs(gaps - 70.0) < 0.2)

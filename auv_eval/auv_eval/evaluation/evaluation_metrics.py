@@ -154,9 +154,10 @@ def step_responses(
 ) -> list[dict[str, Any]]:
     """Settling time and overshoot per set-point step and axis of a regulation run.
 
-    Segments start at sample 0 and wherever the reference jumps (step_starts). In each segment the
-    height of an axis is h = target - eta(t_start) (what the vehicle has to travel, angles wrapped);
-    axes with |h| < ``min_height`` are left out. Settling time = time from t_start to the first sample
+    Segments start at sample 0 and wherever the reference jumps (step_starts). An axis belongs to a
+    step if its set point changed there by at least ``min_height`` (in the first segment: if the
+    vehicle starts at least that far from it). Its height is h = target - eta(t_start) (what the
+    vehicle has to travel, angles wrapped), and it is left out if |h| < ``min_height``. Settling time = time from t_start to the first sample
     after which |eta - target| <= band |h| holds until the segment ends (None if the last sample is
     outside the band: "not settled"). Overshoot = max over the segment of (eta - target) sign(h),
     in % of |h| (0 if the response never passes the target); undershoot = max of -(eta - eta(t_start))
@@ -176,9 +177,11 @@ def step_responses(
         target = ref[a]
         err = tracking_error(y[a:b], np.broadcast_to(target, (b - a, 6)))  # eta - target, angles wrapped
         h = -err[0]  # target - eta(t_start)
+        moved = np.ones(6, dtype=bool) if a == 0 else \
+            np.abs(tracking_error(ref[a:a + 1], ref[a - 1:a])[0]) >= min_height  # set point changed here
         axes: list[AxisStepResponse] = []
         for i, name in enumerate(AXES):
-            if not abs(h[i]) >= min_height:
+            if not (moved[i] and abs(h[i]) >= min_height):
                 continue
             e = err[:, i]
             s = math.copysign(1.0, h[i])

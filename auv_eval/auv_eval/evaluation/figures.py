@@ -45,29 +45,35 @@ def _plt() -> Any:
 
 def envelope(t: NDArray[np.float64], y: NDArray[np.float64], buckets: int = ENVELOPE_BUCKETS
              ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """(t, y) reduced to the min and max of ``buckets`` consecutive groups, in time order (NaN kept as gaps)."""
+    """(t, y) reduced to the min and max of ``buckets`` consecutive groups, in time order; a group holding a
+    NaN (missing data, an angle wrap) is kept sample by sample, so gaps stay gaps."""
     n = len(t)
     if n <= 2 * buckets:
         return t, y
     size = int(math.ceil(n / buckets))
     m = n // size * size
-    if m < n:  # the tail bucket is drawn in full
-        t_tail, y_tail = t[m:], y[m:]
-    else:
-        t_tail, y_tail = t[:0], y[:0]
     tb = t[:m].reshape(-1, size)
     yb = y[:m].reshape(-1, size)
     finite = np.isfinite(yb)
     lo = np.where(finite, yb, np.inf).argmin(axis=1)
     hi = np.where(finite, yb, -np.inf).argmax(axis=1)
-    first = np.minimum(lo, hi)
-    second = np.maximum(lo, hi)
     rows = np.arange(tb.shape[0])
-    all_nan = ~finite.any(axis=1)
-    yt = np.column_stack([yb[rows, first], yb[rows, second]])
-    yt[all_nan] = np.nan
-    tt = np.column_stack([tb[rows, first], tb[rows, second]])
-    return np.concatenate([tt.ravel(), t_tail]), np.concatenate([yt.ravel(), y_tail])
+    first, second = np.minimum(lo, hi), np.maximum(lo, hi)
+    pt = np.column_stack([tb[rows, first], tb[rows, second]])
+    py = np.column_stack([yb[rows, first], yb[rows, second]])
+    gap = np.flatnonzero(~finite.all(axis=1))
+    if gap.size == 0:
+        return np.concatenate([pt.ravel(), t[m:]]), np.concatenate([py.ravel(), y[m:]])
+    t_parts: list[NDArray[np.float64]] = []
+    y_parts: list[NDArray[np.float64]] = []
+    prev = 0
+    for g in gap.tolist():
+        t_parts += [pt[prev:g].ravel(), tb[g]]
+        y_parts += [py[prev:g].ravel(), yb[g]]
+        prev = g + 1
+    t_parts += [pt[prev:].ravel(), t[m:]]
+    y_parts += [py[prev:].ravel(), y[m:]]
+    return np.concatenate(t_parts), np.concatenate(y_parts)
 
 
 @dataclass(frozen=True)

@@ -138,7 +138,7 @@ def steps_table(entries: Sequence[Mapping[str, Any]]) -> str | None:
                 if (st["index"], a) not in keys:
                     keys.append((st["index"], a))
     keys.sort(key=lambda k: (k[0], AXES.index(k[1])))
-    header = ["step", "axis"] + [f"{_col(e)} settling (s) / overshoot (%)" for e in with_steps]
+    header = ["step", "axis"] + [f"{_col(e)} settling (s) / over (%) / under (%)" for e in with_steps]
     rows = []
     for idx, a in keys:
         t_start = next(st["t_start"] for e in with_steps for st in e["metrics"]["steps"] if st["index"] == idx)
@@ -151,11 +151,13 @@ def steps_table(entries: Sequence[Mapping[str, Any]]) -> str | None:
                 continue
             settle = "not settled" if r["settling_time"] is None else f"{r['settling_time']:.2f}"
             over = "-" if r["overshoot_percent"] is None else f"{r['overshoot_percent']:.1f}"
-            row.append(f"{settle} / {over}")
+            under = "-" if r["undershoot_percent"] is None else f"{r['undershoot_percent']:.1f}"
+            row.append(f"{settle} / {over} / {under}")
         rows.append(row)
     band = with_steps[0]["metrics"].get("settling_band", 0.02)
-    return f"Settling time: last entry into a ±{100 * band:g} % band of the step height (height = set point - eta " \
-           f"at the step); overshoot: largest excursion past the set point, % of the height.\n\n" + _md_table(header, rows)
+    return f"Axes whose set point changes at the step. Settling time: last entry into a ±{100 * band:g} % band of " \
+           "the step height (height = set point - eta at the step); overshoot: largest excursion past the set point; " \
+           "undershoot: largest initial motion the wrong way; both in % of the height.\n\n" + _md_table(header, rows)
 
 
 def tables_markdown(entries: Sequence[Mapping[str, Any]], published: PublishedTables | None, compare: bool,
