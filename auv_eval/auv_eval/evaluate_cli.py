@@ -41,8 +41,10 @@ def _convention_arg(text: str) -> str:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog=PROG, description=__doc__.split("\n\n")[0],
-                epilog="Angle errors are wrapped to (-pi, pi] before RMS (the paper did not wrap).")
+    p = _Parser(prog=PROG, description="Offline evaluation of recorded runs (ours or a real vehicle's), no ROS "
+                                       "installation needed: RMS tables in the paper's layout, CSV, metrics.json, figures.",
+                epilog="Angle errors are wrapped to (-pi, pi] before RMS (the paper did not wrap). Give the paths "
+                       "before --topics (it takes several values).")
     p.add_argument("paths", nargs="+", metavar="BAG_OR_DIR", help="bag directories, .mcap/.db3 files or trees of runs")
     p.add_argument("--out", required=True, type=Path, metavar="REPORT", help="report directory (created)")
     p.add_argument("--compare", action="store_true", help="put the paper's published RMS (Tables I-III) side by side")
@@ -130,6 +132,14 @@ def run(argv: Sequence[str] | None = None) -> int:
         _err(str(exc))
         return EXIT_BAD_INPUT
 
+    if args.compare:
+        from .evaluation.published_tables import published_tables
+
+        try:
+            published_tables()
+        except (FileNotFoundError, ValueError, KeyError) as exc:
+            _err(f"--compare: {exc}")
+            return EXIT_INTERNAL
     options = LoadOptions(selection=selection, convention=convention, thrust_limits=limits)
     show = not args.quiet
     verbose = show and (len(sources) >= PROGRESS_MIN_RUNS or sum(_bag_bytes(s.bag) for s in sources) >= PROGRESS_MIN_BYTES)

@@ -259,3 +259,29 @@ def test_posestamped_state_and_auto_enu_detection(suite_out: Path, tmp_path: Pat
                         values=("samples", "duration", "diverged"))
     assert entry["metrics"]["saturation_fraction"] is None
     assert any("no body velocities" in s for s in entry["skipped"])
+
+
+_WITHOUT_ROS = r"""
+import sys
+class NoRos:  # a machine without ROS: the ROS Python packages cannot be imported
+    def find_spec(self, name, path=None, target=None):
+        if name.split(".")[0] in ("rclpy", "rosidl_runtime_py", "nav_msgs", "geometry_msgs", "sensor_msgs",
+                                  "std_msgs", "rosgraph_msgs", "builtin_interfaces", "diagnostic_msgs"):
+            raise ImportError(f"no ROS here: {name}")
+        return None
+sys.meta_path.insert(0, NoRos())
+from auv_eval.evaluate_cli import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+def test_evaluates_without_any_ros_package(suite_out: Path, tmp_path: Path) -> None:
+    import subprocess
+
+    from evaluate_helpers import child_env
+
+    proc = subprocess.run([sys.executable, "-c", _WITHOUT_ROS, str(suite_out), "--out", str(tmp_path / "r"),
+                           "--compare", "--quiet"], capture_output=True, text=True, env=child_env(), timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert len(report_runs(tmp_path / "r")) == 3
+    assert list((tmp_path / "r" / "figures").glob("*.png"))

@@ -197,3 +197,17 @@ def test_plot_envelope_keeps_extremes_and_gaps() -> None:
     assert np.nanmax(ye) == 7.0 and np.nanmin(ye) == pytest.approx(-1.0, abs=1e-6)
     gaps = te[np.isnan(ye)]
     assert gaps.size >= 1 and np.all(np.abs(gaps - 70.0) < 0.2)
+
+
+def test_published_tables_are_the_papers_numbers() -> None:
+    """MODEL.md section 6 as stored in the package (a few entries of each table, read back)."""
+    from auv_eval.evaluation.published_tables import published_tables
+
+    pub = published_tables()
+    assert [t.id for t in pub.tables] == ["I", "II", "III"]
+    assert pub.for_scenario("paper_ideal").rms["lqr"]["y"] == 1.6412
+    assert pub.for_scenario("paper_ideal").rms["mrac"]["x"] == pytest.approx(0.2494e-3)
+    assert pub.for_scenario("paper_disturbance").rms["mrafc"]["theta"] == 0.0117
+    assert pub.for_scenario("paper_noise").rms["mrac"]["theta"] == 1.5810
+    assert pub.for_scenario("paper_regulation") is None
+    assert pub.duration == 125.0

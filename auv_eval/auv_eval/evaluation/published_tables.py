@@ -63,8 +63,13 @@ def _parse(doc: Mapping[str, object]) -> PublishedTables:
 
 @lru_cache(maxsize=1)
 def published_tables() -> PublishedTables:
-    """The published Tables I-III (parsed once)."""
-    text = resources.files("auv_eval.evaluation").joinpath("data", DATA_FILE).read_text(encoding="utf-8")
+    """The published Tables I-III (parsed once); FileNotFoundError if the installation lacks the data file
+    (a non-editable install needs ``package_data={"auv_eval.evaluation": ["data/*.yaml"]}`` in setup.py)."""
+    try:
+        text = resources.files("auv_eval.evaluation").joinpath("data", DATA_FILE).read_text(encoding="utf-8")
+    except (FileNotFoundError, OSError) as exc:
+        raise FileNotFoundError(f"auv_eval/evaluation/data/{DATA_FILE} is not installed ({exc}); "
+                                "the package's setup.py must list it as package data") from None
     return _parse(yaml.safe_load(text))
 
 
