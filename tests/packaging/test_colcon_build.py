@@ -60,3 +60,34 @@ def test_console_scripts_land_in_lib_pkg_and_run(colcon_install: Path, pkg: str)
             env=env, capture_output=True, text=True, timeout=60,
         )
         assert proc.returncode == 0, f"{exe} --help failed: {proc.stderr[-2000:]}"
+
+
+@pytest.mark.parametrize(
+    "relative",
+    [
+        "auv_sim/share/auv_sim/config/paper_auv.yaml",
+        "auv_guidance/share/auv_guidance/config/spiral.yaml",
+        "auv_control/share/auv_control/config/paper_gains.yaml",
+        "auv_eval/share/auv_eval/config/scenarios/paper_ideal.yaml",
+        "auv_eval/share/auv_eval/config/profiles/paper.yaml",
+    ],
+)
+def test_data_files_are_installed(colcon_install: Path, relative: str) -> None:
+    assert (colcon_install / relative).is_file(), relative
+
+
+def test_package_data_is_installed(colcon_install: Path) -> None:
+    found = list((colcon_install / "auv_eval").rglob("evaluation/data/published_tables.yaml"))
+    assert found, "auv_eval.evaluation data (published tables) missing from the colcon install"
+
+
+def test_installed_runner_finds_its_scenarios_through_the_ament_index(colcon_install: Path) -> None:
+    """From the install tree (not the source checkout), `auv-experiment list` resolves share files."""
+    env = {k: v for k, v in os.environ.items() if k != "_ROS_WHEELS_BOOTSTRAP_COMPLETE"}
+    exe = colcon_install / "auv_eval" / "lib" / "auv_eval" / "auv-experiment"
+    proc = subprocess.run(
+        ["bash", "-c", f'source "{colcon_install}/setup.bash" && cd / && "{exe}" list'],
+        env=env, capture_output=True, text=True, timeout=60,
+    )
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert "paper_ideal" in proc.stdout
