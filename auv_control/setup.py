@@ -19,5 +19,7 @@ setup(
     description="LQR, MRAC and MRAFC trajectory-tracking controllers (pure core) and the controller node.",
     license="Apache-2.0",
     python_requires=">=3.11",
-    entry_points={"console_scripts": []},
+    entry_points={"console_scripts": [
+        "controller_node = auv_control.nodes.controller_node:main",
+    ]},
 )

@@ -19,5 +19,7 @@ setup(
     description="Waypoint-spiral and set-point reference generation for the auv-mrafc suite.",
     license="Apache-2.0",
     python_requires=">=3.11",
-    entry_points={"console_scripts": []},
+    entry_points={"console_scripts": [
+        "reference_node = auv_guidance.nodes.reference_node:main",
+    ]},
 )

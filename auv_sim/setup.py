@@ -19,5 +19,9 @@ setup(
     description="6-DOF Fossen AUV plant (model, integrators, thruster allocation) and the simulator, disturbance and noise nodes.",
     license="Apache-2.0",
     python_requires=">=3.11",
-    entry_points={"console_scripts": []},
+    entry_points={"console_scripts": [
+        "simulator_node = auv_sim.nodes.simulator_node:main",
+        "disturbance_node = auv_sim.nodes.disturbance_node:main",
+        "noise_node = auv_sim.nodes.noise_node:main",
+    ]},
 )

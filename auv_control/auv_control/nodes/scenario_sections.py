@@ -1,0 +1,34 @@
+"""The ``controller`` section of a resolved scenario for the controller node: ``name`` (lqr | mrac |
+mrafc) plus every law's options, validated by auv_control's own config dataclasses.
+
+Same reading as auv_eval.scenario_sections.ControllerSection (auv_control may not import auv_eval;
+tests/nodes/test_scenario_sections.py checks both give equal configs for the shipped scenarios).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+from auv_msgs_py.config_loading import ConfigError, build_dataclass
+
+from ..controller_factory import CONTROLLER_NAMES, ControllerConfig
+
+
+@dataclass(frozen=True)
+class ControllerChoice:
+    """The selected law and the options of all three (so the node can switch at run time)."""
+
+    name: str
+    config: ControllerConfig
+
+
+def build_controller_section(data: Any, prefix: str = "controller") -> ControllerChoice:
+    if not isinstance(data, Mapping):
+        raise ConfigError(prefix, f"expected a mapping, got {type(data).__name__}")
+    if "name" not in data:
+        raise ConfigError(f"{prefix}.name", f"missing required field (one of {list(CONTROLLER_NAMES)})")
+    name = data["name"]
+    if name not in CONTROLLER_NAMES:
+        raise ConfigError(f"{prefix}.name", f"must be one of {list(CONTROLLER_NAMES)}, got {name!r}")
+    config = build_dataclass(ControllerConfig, {k: v for k, v in data.items() if k != "name"}, prefix=prefix)
+    return ControllerChoice(str(name), config)

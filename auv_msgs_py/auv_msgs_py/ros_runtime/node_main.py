@@ -1,0 +1,145 @@
+"""Process entry of every suite node: ``--help`` without ROS, one-line configuration errors, signals
+that let the current step finish, the shutdown order these ROS wheels need, documented exit codes.
+
+``run_node(prog, doc, factory)`` is what each node module's ``main()`` returns. The factory builds
+the node in a fresh rclpy Context and returns it or an object owning it as ``.node`` (that object
+may define ``start(executor)``, ``finish()`` and ``exit_code``); it may raise ``ConfigError`` (bad scenario file or parameter:
+one line ``<prog>: configuration error: <file>: field '<dotted.field>': <problem>`` on stderr, exit
+2, no traceback) or ``NodeExit``. A node stops itself by setting ``exit_code`` (and logging why);
+SIGINT / SIGTERM stop the loop after the callback in progress, the node's ``finish()`` then flushes
+(waits until reliable readers acknowledged what it published) and the process exits 0.
+
+Shutdown order (notes/ros_from_pip.md): executor shutdown, node destroyed, then rclpy.shutdown.
+"""
+from __future__ import annotations
+
+import signal
+import sys
+import traceback
+from typing import Any, Callable, Sequence
+
+from auv_msgs_py.config_loading import ConfigError
+
+EXIT_OK = 0
+EXIT_RUNTIME_ERROR = 1
+EXIT_CONFIG_ERROR = 2
+#: A lockstep peer did not match at start-up, or a step's inputs did not arrive in time.
+EXIT_LOCKSTEP_TIMEOUT = 3
+#: The simulated state stopped being finite (the in-process runner's ``diverged_at``).
+EXIT_DIVERGED = 4
+
+EXIT_CODES_DOC = """Exit codes: 0 finished or stopped by SIGINT/SIGTERM; 1 unexpected error (traceback on stderr);
+2 configuration error (one line naming the file and field); 3 lockstep peer not matched at start-up or
+step inputs missing for step_timeout seconds; 4 (simulator) the state became non-finite."""
+
+
+class NodeExit(Exception):
+    """Stop the process with ``code`` after printing ``message`` (one line, no traceback)."""
+
+    def __init__(self, code: int, message: str):
+        super().__init__(message)
+        self.code = code
+        self.message = message
+
+
+def wants_help(argv: Sequence[str]) -> bool:
+    """True if -h / --help comes before any ``--ros-args``."""
+    for a in argv:
+        if a == "--ros-args":
+            return False
+        if a in ("-h", "--help"):
+            return True
+    return False
+
+
+def _user_args(argv: Sequence[str]) -> list[str]:
+    out: list[str] = []
+    for a in argv:
+        if a == "--ros-args":
+            break
+        out.append(a)
+    return out
+
+
+def run_node(prog: str, doc: str, factory: Callable[[Any], Any], argv: Sequence[str] | None = None) -> int:
+    """Run one node process; returns the exit code (see EXIT_* and the module doc)."""
+    args = list(sys.argv[1:] if argv is None else argv)
+    if wants_help(args):
+        print(doc.strip())
+        if "Exit codes" not in doc:
+            print()
+            print(EXIT_CODES_DOC)
+        return EXIT_OK
+    extra = _user_args(args)
+    if extra:
+        print(f"{prog}: unexpected argument {extra[0]!r}: parameters go after --ros-args "
+              f"(e.g. --ros-args -p scenario_file:=OUT/scenario.yaml); see --help", file=sys.stderr)
+        return EXIT_CONFIG_ERROR
+
+    import rclpy
+    from rclpy.context import Context
+    from rclpy.signals import SignalHandlerOptions
+
+    from .lean_executor import LeanExecutor
+    from .sim_clock import attach_sim_clock_fast_path
+
+    context = Context()
+    rclpy.init(args=[prog, *args], context=context, signal_handler_options=SignalHandlerOptions.NO)
+    executor: Any = None
+    node: Any = None
+    ros_node: Any = None
+    code = EXIT_OK
+    stop_signal = {"received": False}
+
+    def on_signal(signum: int, frame: Any) -> None:
+        stop_signal["received"] = True
+        if executor is not None:
+            executor.request_stop()
+
+    previous = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        node = factory(context)
+        ros_node = getattr(node, "node", node)
+        executor = LeanExecutor(context=context)
+        executor.add_node(ros_node)
+        attach_sim_clock_fast_path(executor, ros_node)
+        executor.add_stop_condition(lambda: getattr(node, "exit_code", None) is not None)
+        start = getattr(node, "start", None)
+        if start is not None:
+            start(executor)
+        if not stop_signal["received"]:
+            executor.spin()
+        code = getattr(node, "exit_code", None) or EXIT_OK
+    except ConfigError as exc:
+        print(f"{prog}: configuration error: {exc}", file=sys.stderr)
+        code = EXIT_CONFIG_ERROR
+    except NodeExit as exc:
+        print(f"{prog}: {exc.message}", file=sys.stderr)
+        code = exc.code
+    except KeyboardInterrupt:
+        code = EXIT_OK
+    except Exception:  # noqa: BLE001 - report, then shut down cleanly
+        traceback.print_exc()
+        code = EXIT_RUNTIME_ERROR
+    finally:
+        if node is not None:
+            finish = getattr(node, "finish", None)
+            if finish is not None:
+                try:
+                    finish()
+                except Exception:  # noqa: BLE001
+                    traceback.print_exc()
+        if executor is not None:
+            executor.shutdown(timeout_sec=1.0)
+        if ros_node is not None:
+            try:
+                ros_node.destroy_node()
+            except Exception:  # noqa: BLE001
+                pass
+        try:
+            rclpy.shutdown(context=context)
+        except Exception:  # noqa: BLE001
+            pass
+        for s, h in previous.items():
+            signal.signal(s, h)
+    return code

@@ -1,0 +1,153 @@
+"""noise_node (auv_sim): true odometry -> measured odometry through the scenario's seeded noise model.
+
+Run: ``ros2 run auv_sim noise_node --ros-args -p scenario_file:=OUT/scenario.yaml``. Node name
+``noise_injector``, on sim time unless ``-p use_sim_time:=false``. The model is auv_sim.sensor_noise
+as the scenario's ``noise`` section gives it: ``none`` (pass-through), ``gaussian`` (per-axis std,
+bias, dropout) or ``paper`` (MODEL.md section 4: ONE N(0, 1) draw per step, times the gain, added to
+all six eta components); seed = simulation.seed, and each sample's draws depend only on (seed, k),
+so the output is the same in every run and process. Modes: ``sensor`` publishes what the
+controller's feedback uses (a dropped sample repeats the previous measurement); ``authors``
+publishes the noisy sample itself (the controller then takes its feedback from the true odometry
+and only the heading position from this topic, MODEL.md section 4).
+
+Parameters: scenario_file (required), topic_prefix ('/auv'), wait_for_recorder (false),
+startup_timeout (30.0 s), step_timeout (unused here), time_mode ('' = the scenario's).
+
+Topics: subscribes <prefix>/odometry/true; publishes <prefix>/odometry/measured (nav_msgs/Odometry,
+same stamp t_k and frames; pose/twist covariance = the model's covariance(): diagonal std^2 for
+gaussian, gain^2 * ones(6, 6) on the pose for paper (one shared draw), zero for none; without a noise model
+the true odometry's bytes are forwarded unchanged).
+
+Angles: odometry carries a quaternion, so the true yaw arrives wrapped to (-pi, pi]; the node
+continues the angles from the previous sample (from simulation.initial_state at the start) so the
+noise is added to the plant's unwrapped angles exactly as the in-process runner does.
+
+Lockstep: publishes nothing and does not subscribe until odometry/measured has its readers
+(controller [+ recorder]); ends by itself (exit 0) after publishing sample N, or when the
+simulator's publisher has been gone for 1 s. Exit codes: 0, 2 (bad file / parameter), 3 (readers
+not matched within startup_timeout), 1 (unexpected).
+"""
+from __future__ import annotations
+
+import sys
+from typing import Any, Sequence
+
+import numpy as np
+
+from auv_msgs_py.config_loading import ConfigError
+from auv_msgs_py.ros_runtime.angle_continuity import AngleContinuity
+from auv_msgs_py.ros_runtime.cdr_codecs import OdometryEncoder, decode_odometry
+from auv_msgs_py.ros_runtime.lockstep_gate import PublisherReaders
+from auv_msgs_py.ros_runtime.node_main import EXIT_OK, run_node
+from auv_msgs_py.ros_runtime.participant import Participant
+from auv_msgs_py.ros_runtime.qos_profiles import topic_qos
+from auv_msgs_py.ros_runtime.scenario_params import declare_common, declare_typed
+from auv_msgs_py.ros_runtime.sim_clock import StepClock, default_use_sim_time
+from auv_msgs_py.topics import topic_name, topic_spec
+
+from .scenario_sections import read_sim_scenario
+from .step_semantics import published_measurement
+
+NODE_NAME = "noise_injector"
+
+
+class NoiseNode:
+    """Owns the rclpy node ``noise_injector`` and the per-sample measurement."""
+
+    def __init__(self, context: Any) -> None:
+        from rclpy.node import Node
+
+        self.node = node = Node(NODE_NAME, context=context)
+        try:
+            self._setup(node)
+        except BaseException:
+            node.destroy_node()
+            raise
+
+    def _setup(self, node: Any) -> None:
+        from nav_msgs.msg import Odometry
+
+        default_use_sim_time(node)
+        self.step_clock = StepClock(node)
+        self.run = Participant(node)
+        self.common = common = declare_common(node)
+        scenario = read_sim_scenario(common.scenario_file)
+        sim = scenario.simulation
+        mode = declare_typed(node, "time_mode", "", "lockstep | realtime ('' = the scenario's)", True) or sim.time_mode
+        if mode not in ("lockstep", "realtime"):
+            raise ConfigError("time_mode", f"must be 'lockstep', 'realtime' or '', got {mode!r}")
+        self.time_mode = mode
+        self.noise = scenario.noise_model()
+        self.noise_mode = scenario.noise.mode
+        pose_cov, twist_cov = self.noise.covariance() if self.noise is not None else (np.zeros((6, 6)), np.zeros((6, 6)))
+        self.dt_ns = sim.dt_ns
+        self.n_steps = sim.n_steps
+        self.continuity = AngleContinuity(sim.initial_state[3:6])
+        self._last: np.ndarray | None = None
+        self.true_spec = topic_spec("odom_true")
+        out_spec = topic_spec("odom_measured")
+        self.encoder = OdometryEncoder(out_spec.frame_id, out_spec.child_frame_id, pose_cov, twist_cov)
+        # Without a noise model the measurement is the true state: the received bytes are exactly what
+        # the encoder would write (same frames, zero covariance), and forwarding them skips a lossy
+        # quaternion -> angles -> quaternion round trip.
+        self.forward = self.noise is None and (out_spec.frame_id, out_spec.child_frame_id) == (
+            self.true_spec.frame_id, self.true_spec.child_frame_id)
+        self.pub = self.run.output(Odometry, topic_name("odom_measured", common.topic_prefix),
+                                   topic_qos("odom_measured", mode))
+        self.sub: Any = None
+
+    @property
+    def exit_code(self) -> int | None:
+        return self.run.exit_code
+
+    def finish(self) -> None:
+        self.run.flush()
+
+    def start(self, executor: Any) -> None:
+        rec = 1 if self.common.wait_for_recorder else 0
+        who = "controller" + (" + recorder" if rec else "")
+        self.run.open_gate(executor, [PublisherReaders(self.pub, 1 + rec, who)], self.common.startup_timeout,
+                           self._subscribe)
+        self.run.watch_upstream(executor)
+
+    def _subscribe(self) -> None:
+        from nav_msgs.msg import Odometry
+
+        self.sub = self.run.input(Odometry, topic_name("odom_true", self.common.topic_prefix), self._on_true,
+                                  topic_qos("odom_true", self.time_mode), upstream=True)
+
+    def _on_true(self, raw: bytes) -> None:
+        try:
+            sample = decode_odometry(raw)
+        except ValueError as exc:
+            self.node.get_logger().warning(f"ignoring true odometry: {exc}", throttle_duration_sec=5.0)
+            return
+        problem = sample.problem(self.true_spec.frame_id, self.true_spec.child_frame_id)
+        k, rest = divmod(sample.stamp_ns, self.dt_ns)
+        if problem is None and (rest or k < 0):
+            problem = f"stamp {sample.stamp_ns} ns is not on the step grid (dt {self.dt_ns} ns)"
+        if problem is not None:
+            self.node.get_logger().warning(f"ignoring true odometry: {problem}", throttle_duration_sec=5.0)
+            return
+        self.step_clock.set(sample.stamp_ns)
+        if self.forward:
+            self.pub.publish(raw)
+            if k == self.n_steps:
+                self.run.stop(EXIT_OK, f"published the last sample (k = {k}); exiting")
+            return
+        x_true = np.array(self.continuity.apply(sample.state_list()), dtype=np.float64)
+        x_pub = published_measurement(self.noise, k, x_true, self.noise_mode, self._last)
+        if self.noise_mode == "sensor":
+            self._last = x_pub
+        self.pub.publish(self.encoder.encode(x_pub, sample.stamp_ns))
+        if k == self.n_steps:
+            self.run.stop(EXIT_OK, f"published the last sample (k = {k}); exiting")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Console entry point ``noise_node``."""
+    return run_node("noise_node", __doc__ or "", NoiseNode, argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,296 @@
+"""simulator_node (auv_sim): owns the plant, drives /clock and publishes the true vehicle state.
+
+Run: ``ros2 run auv_sim simulator_node --ros-args -p scenario_file:=OUT/scenario.yaml`` (or
+``python -m auv_sim.nodes.simulator_node ...``). Node name ``simulator``; it is the clock source, so
+it does NOT use sim time. Core objects as the in-process runner builds them: auv_sim Vehicle and
+Plant (integrator of the scenario), saturation at the actuators inside Plant.step, the authors'
+noise variant (noise.mode authors) moves the plant's J(eta), g(eta) attitude by the noise sample.
+
+Parameters (common ones: auv_msgs_py.ros_runtime.scenario_params):
+  scenario_file (string, required), topic_prefix ('/auv'), wait_for_recorder (false),
+  startup_timeout (30.0 s), step_timeout (10.0 s)
+  time_mode (string, ''): lockstep | realtime; '' = the scenario's simulation.time_mode
+  realtime_factor (double, 1.0): realtime only, simulated seconds per wall second
+  expected_odometry_readers (int, -1): lockstep start-up waits for this many readers of the true
+      odometry; -1 = noise injector [+ controller when noise.mode is authors] [+ recorder]
+  expected_clock_readers (int, -1): reliable /clock readers to wait for; -1 = reference node +
+      disturbance injector [+ recorder]
+  wait_every_step (bool, false): lockstep, control_period > dt: also wait for the controller's
+      (held) command on non-control steps (slower; keeps header-less command messages inside
+      their step for a recorder that stamps them by /clock)
+
+Topics: publishes /clock (rosgraph_msgs/Clock, t_k = k dt_ns) and <prefix>/odometry/true
+(nav_msgs/Odometry, odom_ned -> base_link_frd, pose in the world frame, twist in the body frame);
+subscribes <prefix>/thrusters/forces (std_msgs/Float64MultiArray, N, thruster order of the layout
+label) and <prefix>/disturbance/wrench (geometry_msgs/WrenchStamped, body frame).
+
+Lockstep protocol (step semantics of docs/dev/scenario_contract.md):
+  1. start-up gate: publish nothing until odometry/true and /clock have their readers (counts
+     above) and both subscriptions have a publisher; the peers subscribe to their inputs only after
+     their own outputs are matched, so this gate opens when the whole graph is connected;
+  2. step k = 0 .. N: publish odometry/true x_k then /clock t_k; wait for the disturbance wrench
+     stamped t_k and, when the controller runs at k (k % (control_period / dt) == 0) or k = N, for
+     the controller's command of step k (the (k + 1)-th thruster_forces message: the controller
+     publishes exactly one per step, held values between its evaluations); otherwise hold the last
+     command; then x_{k+1} = Plant.step(x_k, f_k, dt, tau_ext(t_k));
+  3. after the sample and the inputs of step N: flush (wait until readers acknowledged), exit 0.
+Realtime: a wall timer of period dt / realtime_factor publishes x_k, /clock t_k, then integrates
+with the newest command and wrench received (zero before the first); exits after step N.
+
+Exit codes: 0 run complete (or SIGINT/SIGTERM); 2 bad scenario file or parameter (one line naming
+the field); 3 peers not matched within startup_timeout or a step's inputs missing for step_timeout;
+4 the state became non-finite (the runner's diverged_at; the last sample published is the last
+finite one); 1 unexpected error.
+"""
+from __future__ import annotations
+
+import sys
+import time
+from typing import Any, Sequence
+
+import numpy as np
+
+from auv_msgs_py.config_loading import ConfigError
+from auv_msgs_py.ros_runtime.cdr_codecs import (
+    OdometryEncoder,
+    ThrustArrayDecoder,
+    decode_wrench_stamped,
+    encode_clock,
+)
+from auv_msgs_py.ros_runtime.lockstep_gate import ClockReaders, PublisherReaders, SubscriptionWriters
+from auv_msgs_py.ros_runtime.node_main import (
+    EXIT_DIVERGED,
+    EXIT_LOCKSTEP_TIMEOUT,
+    EXIT_OK,
+    EXIT_RUNTIME_ERROR,
+    run_node,
+)
+from auv_msgs_py.ros_runtime.participant import Participant
+from auv_msgs_py.ros_runtime.qos_profiles import topic_qos
+from auv_msgs_py.ros_runtime.scenario_params import declare_common, declare_typed
+from auv_msgs_py.topics import topic_name, topic_spec
+
+from ..plant import Plant
+from ..vehicle import Vehicle
+from .scenario_sections import read_sim_scenario
+from .step_semantics import measure, plant_step
+
+NODE_NAME = "simulator"
+
+
+class SimulatorNode:
+    """Builds the rclpy node; the step logic lives here (composition keeps the Node API separate)."""
+
+    def __init__(self, context: Any) -> None:
+        from rclpy.node import Node
+
+        self.node = node = Node(NODE_NAME, context=context)
+        try:
+            self._setup(node)
+        except BaseException:
+            node.destroy_node()
+            raise
+
+    def _setup(self, node: Any) -> None:
+        self.run = Participant(node)
+        common = declare_common(node)
+        self.common = common
+        scenario = read_sim_scenario(common.scenario_file)
+        sim = scenario.simulation
+        mode = declare_typed(node, "time_mode", "", "lockstep | realtime ('' = the scenario's)", True) or sim.time_mode
+        if mode not in ("lockstep", "realtime"):
+            raise ConfigError("time_mode", f"must be 'lockstep', 'realtime' or '', got {mode!r}")
+        factor = declare_typed(node, "realtime_factor", 1.0, "realtime: simulated s per wall s", True)
+        if not factor > 0.0:
+            raise ConfigError("realtime_factor", f"must be > 0, got {factor!r}")
+        n_odom = declare_typed(node, "expected_odometry_readers", -1, "lockstep start-up readers of odometry/true", True)
+        n_clock = declare_typed(node, "expected_clock_readers", -1, "lockstep start-up reliable /clock readers", True)
+        self.wait_every_step = declare_typed(node, "wait_every_step", False,
+                                             "lockstep: wait for the command on every step", True)
+        self.time_mode = mode
+        self.realtime_factor = factor
+        self.vehicle = Vehicle(scenario.vehicle)
+        self.plant = Plant(self.vehicle, sim.integrator)
+        self.noise = scenario.noise_model() if scenario.noise.mode == "authors" else None
+        self.dt_ns = sim.dt_ns
+        self.dt = self.dt_ns * 1e-9
+        self.n_steps = sim.n_steps
+        self.every = sim.control_every
+        self.x = np.array(sim.initial_state, dtype=np.float64)
+        rec = 1 if common.wait_for_recorder else 0
+        authors = scenario.noise.mode == "authors"
+        self.n_odom = n_odom if n_odom >= 0 else 1 + (1 if authors else 0) + rec
+        self.n_clock = n_clock if n_clock >= 0 else 2 + rec
+        self._who_odom = "noise injector" + (" + controller" if authors else "") + (" + recorder" if rec else "")
+        self._who_clock = "reference node + disturbance injector" + (" + recorder" if rec else "")
+
+        from geometry_msgs.msg import WrenchStamped
+        from nav_msgs.msg import Odometry
+        from rosgraph_msgs.msg import Clock
+        from std_msgs.msg import Float64MultiArray
+
+        prefix = common.topic_prefix
+        spec = topic_spec("odom_true")
+        self.odom_encoder = OdometryEncoder(spec.frame_id, spec.child_frame_id)
+        self.thrust_decoder = ThrustArrayDecoder(self.vehicle.allocation.names)
+        self.odom_pub = self.run.output(Odometry, topic_name("odom_true", prefix), topic_qos("odom_true", mode))
+        self.clock_pub = self.run.output(Clock, topic_name("clock", prefix), topic_qos("clock", mode))
+        self.cmd_sub = self.run.input(Float64MultiArray, topic_name("thruster_forces", prefix), self._on_command,
+                                      topic_qos("thruster_forces", mode))
+        self.dist_sub = self.run.input(WrenchStamped, topic_name("disturbance_wrench", prefix), self._on_disturbance,
+                                       topic_qos("disturbance_wrench", mode))
+        self.k = -1  # step whose sample is published (-1: not started)
+        self.held = np.zeros(self.vehicle.allocation.count)
+        self.tau_ext = np.zeros(6)
+        self.commands_received = 0
+        self._commands: dict[int, list[float]] = {}
+        self._wrenches: dict[int, tuple[float, ...]] = {}
+        self._step_started = 0.0
+        self._run_started = 0.0
+        self._timer: Any = None
+
+    # ------------------------------------------------------------------ node_main protocol
+    @property
+    def exit_code(self) -> int | None:
+        return self.run.exit_code
+
+    def finish(self) -> None:
+        self.run.flush()
+
+    def start(self, executor: Any) -> None:
+        self._executor = executor
+        requirements = [
+            PublisherReaders(self.odom_pub, self.n_odom, self._who_odom),
+            ClockReaders(self.node, self.clock_pub, self.n_clock, self._who_clock),
+            SubscriptionWriters(self.cmd_sub, 1, "controller"),
+            SubscriptionWriters(self.dist_sub, 1, "disturbance injector"),
+        ]
+        self.node.get_logger().info(
+            f"{self.time_mode}: {self.n_steps + 1} samples, dt {self.dt_ns} ns, controller every {self.every} "
+            f"step(s); waiting for peers")
+        self.run.open_gate(executor, requirements, self.common.startup_timeout, self._on_gate_open)
+        if self.time_mode == "lockstep":
+            executor.add_idle_hook(self._watch_step)
+
+    def _on_gate_open(self) -> None:
+        self.node.get_logger().info("peers matched; publishing step 0")
+        self._run_started = time.monotonic()
+        if self.time_mode == "lockstep":
+            self.k = 0
+            self._publish_sample()
+            self._advance()
+        else:
+            self.k = 0
+            self._timer = self.node.create_timer(self.dt / self.realtime_factor, self._tick)
+
+    # ------------------------------------------------------------------ inputs
+    def _needs_command(self, k: int) -> bool:
+        return k % self.every == 0 or self.wait_every_step or k == self.n_steps
+
+    def _on_command(self, raw: bytes) -> None:
+        index = self.commands_received
+        self.commands_received += 1
+        try:
+            forces = self.thrust_decoder.decode(raw)
+        except ValueError as exc:
+            if self.time_mode == "lockstep":
+                self.run.stop(EXIT_RUNTIME_ERROR, f"thruster command {index} is unusable: {exc}")
+            return
+        if self.time_mode == "realtime":
+            self.held = np.array(forces, dtype=np.float64)
+            return
+        if self._needs_command(index):
+            self._commands[index] = forces
+            self._advance()
+
+    def _on_disturbance(self, raw: bytes) -> None:
+        try:
+            stamp_ns, _, values = decode_wrench_stamped(raw)
+        except ValueError as exc:
+            if self.time_mode == "lockstep":
+                self.run.stop(EXIT_RUNTIME_ERROR, f"disturbance wrench is unusable: {exc}")
+            return
+        if self.time_mode == "realtime":
+            self.tau_ext = np.array(values, dtype=np.float64)
+            return
+        self._wrenches[stamp_ns] = values
+        self._advance()
+
+    # ------------------------------------------------------------------ stepping
+    def _publish_sample(self) -> None:
+        t_ns = self.k * self.dt_ns
+        self.odom_pub.publish(self.odom_encoder.encode(self.x, t_ns))
+        self.clock_pub.publish(encode_clock(t_ns))
+        self._step_started = time.monotonic()
+
+    def _integrate(self, k: int, tau_ext: np.ndarray) -> bool:
+        """x_{k+1} from x_k (False and exit code 4 if it is not finite)."""
+        attitude = None
+        if self.noise is not None:
+            attitude = measure(self.noise, k, self.x, "authors", None).attitude_for_model
+        x_next = plant_step(self.plant, self.x, self.held, self.dt, tau_ext, attitude)
+        if not np.all(np.isfinite(x_next)):
+            self.run.stop(EXIT_DIVERGED, f"the state became non-finite integrating step {k} "
+                                         f"(t = {k * self.dt_ns * 1e-9:.6f} s); run stopped (diverged)")
+            return False
+        self.x = x_next
+        return True
+
+    def _advance(self) -> None:
+        """Integrate every step whose inputs are complete (lockstep)."""
+        while self.k >= 0 and self.run.exit_code is None:
+            k = self.k
+            t_ns = k * self.dt_ns
+            need = self._needs_command(k)
+            if (need and k not in self._commands) or t_ns not in self._wrenches:
+                return
+            tau_ext = np.array(self._wrenches.pop(t_ns), dtype=np.float64)
+            if need:
+                forces = self._commands.pop(k)
+                if k % self.every == 0:
+                    self.held = np.array(forces, dtype=np.float64)
+            if k == self.n_steps:
+                wall = time.monotonic() - self._run_started
+                self.run.stop(EXIT_OK, f"lockstep run complete: {self.n_steps + 1} samples in {wall:.3f} s wall "
+                                       f"({self.n_steps / wall if wall > 0 else float('inf'):.0f} steps/s)")
+                return
+            if not self._integrate(k, tau_ext):
+                return
+            self.k = k + 1
+            self._publish_sample()
+
+    def _tick(self) -> None:
+        """Realtime step: publish x_k, then integrate with the newest command and wrench."""
+        if self.run.exit_code is not None:
+            return
+        self._publish_sample()
+        k = self.k
+        if k == self.n_steps:
+            self.run.stop(EXIT_OK, f"realtime run complete: {self.n_steps + 1} samples")
+            return
+        if self._integrate(k, self.tau_ext):
+            self.k = k + 1
+
+    def _watch_step(self) -> None:
+        if self.k < 0 or self.run.exit_code is not None:
+            return
+        waited = time.monotonic() - self._step_started
+        if waited <= self.common.step_timeout:
+            return
+        k = self.k
+        missing = []
+        if self._needs_command(k) and k not in self._commands:
+            missing.append(f"the controller's command (received {self.commands_received} of {k + 1} messages)")
+        if k * self.dt_ns not in self._wrenches:
+            missing.append(f"the disturbance wrench stamped {k * self.dt_ns} ns")
+        self.run.stop(EXIT_LOCKSTEP_TIMEOUT, f"lockstep step {k} (t = {k * self.dt_ns * 1e-9:.6f} s) waited "
+                                             f"{waited:.1f} s for: {'; '.join(missing) or 'inputs'}")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Console entry point ``simulator_node``."""
+    return run_node("simulator_node", __doc__ or "", SimulatorNode, argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

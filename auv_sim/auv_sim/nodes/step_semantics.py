@@ -1,0 +1,74 @@
+"""The per-step functions of the closed loop as the auv_sim nodes apply them (scenario contract, step
+semantics): measurement through the noise model, tau_ext(t_k), the guarded plant step.
+
+These are auv_eval.closed_loop's ``measure`` / ``external_wrench`` / ``plant_step`` and the runner's
+plant guard and measured-odometry rule, with the same core objects and call order; auv_sim may not
+import auv_eval (one-way package dependencies), so tests/nodes/test_step_semantics.py checks them
+against closed_loop's functions bit for bit. Pure: no rclpy.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+
+def step_time(k: int, dt_ns: int) -> float:
+    """t_k in seconds from integer ns: (k * dt_ns) * 1e-9."""
+    return (k * dt_ns) * 1e-9
+
+
+@dataclass
+class Measurement:
+    """Controller feedback, heading position and plant attitude of one noise sample."""
+
+    x_feedback: np.ndarray
+    heading_xy: np.ndarray | None
+    attitude_for_model: np.ndarray | None
+
+
+def measure(noise: Any, k: int, x_true: np.ndarray, noise_mode: str, last: np.ndarray | None) -> Measurement:
+    """Noise model of step k; a dropped sample repeats the last measurement (closed_loop.measure)."""
+    if noise is None:
+        return Measurement(x_true, None, None)
+    x_noisy = noise.measure(k, x_true)
+    if x_noisy is None:
+        x_noisy = x_true if last is None else last
+    x_noisy = np.asarray(x_noisy, dtype=float)
+    if noise_mode == "authors":
+        return Measurement(x_true, x_noisy[:2].copy(), x_noisy[3:6].copy())
+    return Measurement(x_noisy, None, None)
+
+
+def published_measurement(noise: Any, k: int, x_true: np.ndarray, noise_mode: str,
+                          last: np.ndarray | None) -> np.ndarray:
+    """The state the noise injector publishes for step k (the runner's measured odometry): the
+    controller's feedback in sensor mode; in the authors' mode the noisy sample itself (x_true if dropped)."""
+    if noise is None:
+        return x_true
+    if noise_mode == "authors":
+        x_noisy = noise.measure(k, x_true)
+        return x_true if x_noisy is None else np.asarray(x_noisy, dtype=float)
+    return measure(noise, k, x_true, noise_mode, last).x_feedback
+
+
+def external_wrench(disturbance: Any, k: int, dt_ns: int) -> np.ndarray:
+    """tau_ext(t_k) (6,), zero without a disturbance (closed_loop.external_wrench)."""
+    if disturbance is None:
+        return np.zeros(6)
+    if hasattr(disturbance, "wrench_at_ns"):
+        return np.asarray(disturbance.wrench_at_ns(k * dt_ns), dtype=float)
+    return np.asarray(disturbance.wrench(step_time(k, dt_ns)), dtype=float)
+
+
+def plant_step(plant: Any, x_true: np.ndarray, thrusts: np.ndarray, dt: float, tau_ext: np.ndarray,
+               attitude_for_model: np.ndarray | None) -> np.ndarray:
+    """x_{k+1} with thrusts and tau_ext held over the step; NaN (12,) when the arithmetic fails or the
+    result is not finite (the runner's plant guard, after which its loop stops: diverged)."""
+    with np.errstate(all="ignore"):
+        try:
+            x_next = plant.step(x_true, thrusts, dt, tau_ext=tau_ext, attitude_for_model=attitude_for_model)
+        except (OverflowError, ValueError, FloatingPointError):
+            return np.full(12, np.nan)
+    return x_next if np.all(np.isfinite(x_next)) else np.full(12, np.nan)
