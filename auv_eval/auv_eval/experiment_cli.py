@@ -4,6 +4,9 @@
                      --out DIR [--seed N] [--duration S] [--no-bag]
   auv-experiment resolve --scenario NAME|FILE.yaml --profile paper|default [--controller C] [--seed N]
                      [--duration S] --out FILE
+  auv-experiment sweep --scenario NAME|FILE --controller lqr|mrac|mrafc|all --profile paper|default --out DIR
+                     [--seeds N | --seed-list a,b] [--disturbance-amplitudes a,b] [--noise-levels k1,k2]
+                     [--duration S] [--jobs N] [--definition NAME|FILE]   (auv_eval.sweep)
   auv-experiment list
 
 Configuration errors (unknown scenario, bad field) print one line on stderr and exit with status 2.
@@ -55,6 +58,10 @@ def build_parser() -> argparse.ArgumentParser:
     _scenario_arguments(res, CONTROLLER_CHOICES[:-1])
     res.add_argument("--out", required=True, type=Path, help="resolved scenario file to write")
     sub.add_parser("list", help="list the shipped scenarios")
+    from .sweeps.cli_arguments import add_sweep_arguments
+
+    add_sweep_arguments(sub.add_parser("sweep", help="statistics over seeds on a grid of disturbance / noise levels"),
+                        CONTROLLER_CHOICES, PROFILE_CHOICES)
     return parser
 
 
@@ -107,6 +114,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _cmd_list()
         if args.command == "resolve":
             return _cmd_resolve(args)
+        if args.command == "sweep":
+            from .sweep import command_sweep
+
+            return command_sweep(args)
         return _cmd_run(args)
     except ConfigError as exc:
         print(f"auv-experiment: error: {exc}", file=sys.stderr)

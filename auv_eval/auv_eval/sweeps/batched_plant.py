@@ -1,0 +1,97 @@
+"""auv_sim's plant stepped for many vehicles at once: x (B, 12), thrusts (B, 6) -> x_next (B, 12).
+
+The state derivative is auv_sim.fast_dynamics' generated straight-line source for the vehicle (the
+code auv_sim.Vehicle itself runs), compiled here with numpy's sin, cos and abs so each variable is a
+(B,) array; numpy's float64 sin and cos agree with math's on this platform (tests/sweep checks the
+steps against auv_sim.Plant.step bit for bit). Saturation, thrust wrench, external wrench, Euler and
+RK4 follow auv_sim.plant; a step whose result is not finite gives a NaN row, as the runner's guard.
+"""
+from __future__ import annotations
+
+import dataclasses
+from typing import Callable, Sequence
+
+import numpy as np
+
+from auv_sim.fast_dynamics import build_state_derivative, linear_form
+from auv_sim.vehicle import Vehicle
+
+Rows = list  # a list of (B,) arrays (or scalars), one per state / wrench component
+
+
+def _compile(source: str, name: str) -> Callable:
+    namespace: dict = {"sin": np.sin, "cos": np.cos, "abs": np.abs, "minimum": np.minimum, "maximum": np.maximum}
+    exec(compile(source, f"<auv_eval batched {name}>", "exec"), namespace)  # noqa: S102 - generated here
+    return namespace[name]
+
+
+def state_derivative_source(vehicle: Vehicle) -> str:
+    """The generated eq. 1-2 source for ``vehicle``, built as auv_sim.Vehicle builds it."""
+    p = vehicle.params
+    f = build_state_derivative(vehicle.M, vehicle.M_inv, vehicle.D_linear, dataclasses.asdict(p.damping.quadratic),
+                               vehicle.weight, vehicle.buoyancy, p.center_of_gravity, p.center_of_buoyancy)
+    return f.__source__
+
+
+def thrust_wrench_source(matrix: np.ndarray, limits: Sequence[float]) -> str:
+    """tau = T clip(f) with clip as minimum(maximum(f, -lim), lim) (auv_sim's conditional clip, the same
+    value for every float) and the rows as fast_dynamics.linear_form writes them."""
+    n = matrix.shape[1]
+    lines = ["def thrust_wrench(f):"]
+    for j in range(n):
+        lim = float(limits[j])
+        lines.append(f"    t{j} = minimum(maximum(f[{j}], {-lim!r}), {lim!r})")
+    rows = [linear_form(matrix[i], [f"t{j}" for j in range(n)]) for i in range(6)]
+    lines.append("    return [" + ", ".join(rows) + "]")
+    return "\n".join(lines) + "\n"
+
+
+class BatchedPlant:
+    """Fixed-step integration of B copies of ``vehicle`` (MODEL.md section 4), integrator euler or rk4."""
+
+    def __init__(self, vehicle: Vehicle, integrator: str = "rk4") -> None:
+        if integrator not in ("euler", "rk4"):
+            raise ValueError(f"unknown integrator {integrator!r}: choose one of euler, rk4")
+        self.vehicle = vehicle
+        self.integrator = integrator
+        self.source = state_derivative_source(vehicle)
+        self._f = _compile(self.source, "state_derivative")
+        alloc = vehicle.allocation
+        self._wrench = _compile(thrust_wrench_source(np.asarray(alloc.matrix), alloc.limits), "thrust_wrench")
+
+    def step(self, x: np.ndarray, thrusts: np.ndarray, dt: float, tau_ext: np.ndarray | None = None,
+             attitude_for_model: np.ndarray | None = None) -> np.ndarray:
+        """x_next (B, 12) after dt: x (B, 12), thrusts (B, 6), tau_ext (6,) shared by all, attitude (B, 3)."""
+        if not dt > 0.0:
+            raise ValueError(f"dt must be > 0, got {dt!r}")
+        tau = self._wrench(list(np.asarray(thrusts, dtype=float).T))
+        if tau_ext is not None:
+            tau = [a + b for a, b in zip(tau, np.asarray(tau_ext, dtype=float).tolist())]
+        att = None if attitude_for_model is None else list(np.asarray(attitude_for_model, dtype=float).T)
+        s = list(np.asarray(x, dtype=float).T)
+        with np.errstate(all="ignore"):
+            rows = self._euler(s, tau, dt, att) if self.integrator == "euler" else self._rk4(s, tau, dt, att)
+            out = np.empty((len(s[0]), 12))
+            for i, r in enumerate(rows):
+                out[:, i] = r
+            bad = ~np.all(np.isfinite(out), axis=1)
+        if bad.any():
+            out[bad] = np.nan
+        return out
+
+    def _euler(self, s: Rows, tau: Rows, dt: float, att: Rows | None) -> Rows:
+        k1 = self._f(s, tau, att)
+        return [a + dt * b for a, b in zip(s, k1)]
+
+    def _rk4(self, s: Rows, tau: Rows, dt: float, att: Rows | None) -> Rows:
+        f = self._f
+        h = 0.5 * dt
+        k1 = f(s, tau, att)
+        k2 = f([a + h * b for a, b in zip(s, k1)], tau, att)
+        k3 = f([a + h * b for a, b in zip(s, k2)], tau, att)
+        k4 = f([a + dt * b for a, b in zip(s, k3)], tau, att)
+        sixth = dt / 6.0
+        return [a + sixth * (b1 + 2.0 * (b2 + b3) + b4) for a, b1, b2, b3, b4 in zip(s, k1, k2, k3, k4)]
+
+
+__all__ = ["BatchedPlant", "state_derivative_source", "thrust_wrench_source"]

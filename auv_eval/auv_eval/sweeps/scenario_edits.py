@@ -1,0 +1,104 @@
+"""Sweep overrides of a resolved Scenario: the wave-pulse amplitude, the noise level and the seed.
+
+Edits go through the resolved mapping and scenario.validate, so an overridden scenario is exactly
+what a scenario file with those numbers would resolve to (every section re-checked by its owner).
+The seed edit (``with_seed``) is the fast path for a batch of seeds: a dataclass replace of the two
+fields resolve_scenario(..., Overrides(seed=s)) sets (simulation.seed and the noise model's seed,
+which scenario.validate derives from it); tests/sweep checks it against a full resolution.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any
+
+from auv_msgs_py.config_loading import ConfigError
+
+from ..scenario import PROVENANCE_KEY, Scenario, validate
+
+#: Keys of the sweep's overrides in the resolved file's provenance record (resolved_from.overrides).
+AMPLITUDE_KEY = "disturbance_amplitude"
+NOISE_LEVEL_KEY = "noise_level"
+_GAUSSIAN_STD_FIELDS = ("position_std", "attitude_std", "linear_velocity_std", "angular_velocity_std")
+
+
+def _level(value: float, field: str) -> float:
+    v = float(value)
+    if not math.isfinite(v) or v < 0.0:
+        raise ConfigError(field, f"must be a finite number >= 0, got {value!r}")
+    return v
+
+
+def _scaled(std: Any, scale: float) -> Any:
+    """A std entry (one number or three) times ``scale``."""
+    if isinstance(std, (list, tuple)):
+        return [float(s) * scale for s in std]
+    return float(std) * scale
+
+
+def with_levels(scenario: Scenario, disturbance_amplitude: float | None = None,
+                noise_level: float | None = None) -> Scenario:
+    """``scenario`` with every wave_pulse term's amplitude set to ``disturbance_amplitude`` (the same on
+    all six axes, N and N m) and the noise level set to ``noise_level``: the paper model's gain k, or
+    for the gaussian model a scale on every standard deviation (bias and dropout unchanged).
+
+    None keeps the scenario's value. ConfigError when the scenario has no wave pulse (amplitude
+    given) or no noise model (level given), or a level is negative or not finite.
+    """
+    if disturbance_amplitude is None and noise_level is None:
+        return scenario
+    data = scenario.to_mapping()
+    prov = dict(data.get(PROVENANCE_KEY) or {})
+    overrides = dict(prov.get("overrides") or {})
+    if disturbance_amplitude is not None:
+        amp = _level(disturbance_amplitude, "disturbance_amplitude")
+        pulses = [t for t in data["disturbance"] if t.get("kind") == "wave_pulse"]
+        if not pulses:
+            raise ConfigError("disturbance", f"scenario {scenario.name!r} has no wave_pulse term to set the "
+                                             "amplitude of (use a disturbance scenario, e.g. paper_disturbance)")
+        for term in pulses:
+            term["amplitude"] = amp
+        overrides[AMPLITUDE_KEY] = amp
+    if noise_level is not None:
+        level = _level(noise_level, "noise_level")
+        noise = data["noise"]
+        if noise["kind"] == "paper":
+            noise["gain"] = level
+        elif noise["kind"] == "gaussian":
+            for name in _GAUSSIAN_STD_FIELDS:
+                noise[name] = _scaled(noise[name], level)
+        else:
+            raise ConfigError("noise", f"scenario {scenario.name!r} has no noise model to set the level of "
+                                       "(use a noise scenario, e.g. paper_noise)")
+        overrides[NOISE_LEVEL_KEY] = level
+    if prov:
+        prov["overrides"] = overrides
+        data[PROVENANCE_KEY] = prov
+    return validate(data, prov.get("source_file"))
+
+
+def with_seed(scenario: Scenario, seed: int) -> Scenario:
+    """``scenario`` with simulation.seed = ``seed`` and the noise model's (derived) seed with it: what
+    resolve_scenario(..., Overrides(seed=seed)) gives, without re-reading and re-validating the files."""
+    if isinstance(seed, bool) or int(seed) != seed or seed < 0:
+        raise ConfigError("simulation.seed", f"must be an integer >= 0, got {seed!r}")
+    seed = int(seed)
+    sim = dataclasses.replace(scenario.simulation, seed=seed)
+    model = scenario.noise.model
+    if model.model == "paper":
+        model = dataclasses.replace(model, paper=dataclasses.replace(model.paper, seed=seed))
+    elif model.model == "gaussian":
+        model = dataclasses.replace(model, gaussian=dataclasses.replace(model.gaussian, seed=seed))
+    noise = dataclasses.replace(scenario.noise, model=model)
+    prov = dict(scenario.provenance)
+    if prov:
+        prov["overrides"] = {**dict(prov.get("overrides") or {}), "seed": seed}
+    return dataclasses.replace(scenario, simulation=sim, noise=noise, provenance=prov)
+
+
+def seed_dependent(scenario: Scenario) -> bool:
+    """True when the seed changes the run: only the sensor-noise draws use simulation.seed."""
+    return bool(scenario.noise.active)
+
+
+__all__ = ["AMPLITUDE_KEY", "NOISE_LEVEL_KEY", "seed_dependent", "with_levels", "with_seed"]
