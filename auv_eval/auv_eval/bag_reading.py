@@ -8,15 +8,17 @@ header.stamp) and adds what a bag written over DDS needs:
   recording/chunked_bag_writer.py) is complete and evaluation.bag_access reads them back with the
   ``mcap`` package; they are rewritten as a closed bag ``<bag>_salvaged`` cut at the last sample
   every per-sample topic reached, with a ``SalvageWarning``, so bag_reader works on it unchanged.
-* ``sample_report``: per topic, count and whether the bag times are exactly k * dt_ns, k = 0..N
-  (no gaps, no duplicates).
+* ``sample_report``: per topic, count and whether the bag times are exactly k * dt_ns with no
+  gap and no duplicate (``check``: k = 0..N on every per-sample topic; controller internals over
+  one unbroken stretch, since a run-time switch of law starts or ends them).
 * ``compare_bags``: per topic, payload bytes equal message by message, and the largest difference
   of the decoded numbers where they are not.
 * ``metrics_document``: metrics.json of a bag (bag_metrics.metrics_from_bag) with the run
   information the in-process runner writes.
 
-CLI (used by scripts/launch_suite.sh): ``python -m auv_eval.bag_reading metrics --bag B --scenario
-S --out M`` and ``python -m auv_eval.bag_reading check --bag B --scenario S``.
+CLI (used by scripts/launch_suite.sh): ``python -m auv_eval.bag_reading metrics [--check] --bag B
+--scenario S --out M`` and ``python -m auv_eval.bag_reading check --bag B --scenario S`` (exit 3:
+the bag is incomplete).
 """
 from __future__ import annotations
 
@@ -38,6 +40,8 @@ from .bag_reader import RunArrays, read_raw_messages, read_run_arrays
 
 #: Topics that are not one message per sample: the path (once) and the nodes' health messages.
 NON_SAMPLE_TOPIC_KEYS: tuple[str, ...] = ("reference_path", "diagnostics")
+#: Controller internals: one message per sample while a law that has them runs.
+CONTROLLER_INTERNAL_KEYS: tuple[str, ...] = ("reference_model_state", "membership_degrees", "adaptive_gain_norms")
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 
 
@@ -89,13 +93,11 @@ def _sample_topic(topic: str, prefix: str) -> bool:
     return topic not in {TOPICS[k].resolve(prefix) for k in NON_SAMPLE_TOPIC_KEYS}
 
 
-def salvage_bag(bag: str | Path, out: str | Path | None = None, prefix: str = DEFAULT_PREFIX) -> SalvageReport:
-    """Rewrite the complete chunks of an unclosed MCAP bag as a closed bag (default ``<bag>_salvaged``).
+def write_bag(dst: Path, topics: Mapping[str, tuple[str, Sequence[tuple[int, bytes]]]],
+              prefix: str = DEFAULT_PREFIX) -> dict[str, int]:
+    """Write a closed MCAP bag at ``dst`` (replaced if present) from {topic: (msgtype, [(bag time, CDR)])}.
 
-    Reading is evaluation.bag_access.open_bag's sequential MCAP scan (``mcap`` StreamReader up to the
-    first incomplete record). Messages are kept up to the last bag time every per-sample topic
-    reached, so the result is a consistent prefix of the run (read_run_arrays needs equal stamps).
-    Offered QoS comes from the topic table (the scan does not keep channel metadata).
+    Messages go in bag-time order; offered QoS comes from the topic table. Returns the counts.
     """
     import shutil
 
@@ -104,6 +106,33 @@ def salvage_bag(bag: str | Path, out: str | Path | None = None, prefix: str = DE
     from auv_msgs_py.qos import rosbags_qos
     from auv_msgs_py.topics import concrete_topics
 
+    if dst.exists():
+        shutil.rmtree(dst)
+    table = concrete_topics(prefix)
+    typestore = jazzy_typestore()
+    entries = sorted(((int(t), topic, data) for topic, (_, msgs) in topics.items() for t, data in msgs),
+                     key=lambda e: e[0])
+    counts: dict[str, int] = {}
+    with Writer(dst, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+        conns: dict[str, Any] = {}
+        for topic, (msgtype, msgs) in topics.items():
+            if msgs:
+                qos = [rosbags_qos(table[topic].qos)] if topic in table else []
+                conns[topic] = writer.add_connection(topic, msgtype, typestore=typestore, offered_qos_profiles=qos)
+                counts[topic] = 0
+        for t, topic, data in entries:
+            writer.write(conns[topic], t, data)
+            counts[topic] += 1
+    return counts
+
+
+def salvage_bag(bag: str | Path, out: str | Path | None = None, prefix: str = DEFAULT_PREFIX) -> SalvageReport:
+    """Rewrite the complete chunks of an unclosed MCAP bag as a closed bag (default ``<bag>_salvaged``).
+
+    Reading is evaluation.bag_access.open_bag's sequential MCAP scan (``mcap`` StreamReader up to the
+    first incomplete record). Messages are kept up to the last bag time every per-sample topic
+    reached, so the result is a consistent prefix of the run (read_run_arrays needs equal stamps).
+    """
     from .evaluation.bag_access import open_bag
 
     src = Path(bag)
@@ -114,28 +143,8 @@ def salvage_bag(bag: str | Path, out: str | Path | None = None, prefix: str = DE
     recovered = {t: len(r.timestamps) for t, r in raw.items()}
     sample_last = [max(r.timestamps) for t, r in raw.items() if r.timestamps and _sample_topic(t, prefix)]
     cut = min(sample_last) if sample_last else None
-    if dst.exists():
-        shutil.rmtree(dst)
-    table = concrete_topics(prefix)
-    typestore = jazzy_typestore()
-    kept: dict[str, int] = {}
-    entries: list[tuple[int, str, bytes]] = []
-    for topic, r in raw.items():
-        for t, data in zip(r.timestamps, r.datas):
-            if cut is None or t <= cut:
-                entries.append((int(t), topic, bytes(data)))
-    entries.sort(key=lambda e: e[0])
-    with Writer(dst, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
-        conns: dict[str, Any] = {}
-        for topic, r in raw.items():
-            if not r.timestamps:
-                continue
-            qos = [rosbags_qos(table[topic].qos)] if topic in table else []
-            conns[topic] = writer.add_connection(topic, r.msgtype, typestore=typestore, offered_qos_profiles=qos)
-            kept[topic] = 0
-        for t, topic, data in entries:
-            writer.write(conns[topic], t, data)
-            kept[topic] += 1
+    kept = write_bag(dst, {t: (r.msgtype, [(ts, bytes(d)) for ts, d in zip(r.timestamps, r.datas)
+                                           if cut is None or ts <= cut]) for t, r in raw.items()}, prefix)
     report = SalvageReport(src, dst, recovered, kept, cut, "; ".join(notes))
     warnings.warn(
         f"{src} was not closed (recorder killed?): salvaged {report.messages} messages from its closed MCAP "
@@ -168,7 +177,7 @@ class TopicSamples:
     last_ns: int | None
     off_grid: int
     duplicates: int
-    missing: list[int] = field(default_factory=list)  # sample indices k absent between 0 and the last
+    missing: list[int] = field(default_factory=list)  # sample indices k absent between the first and the last
 
     @property
     def complete(self) -> bool:
@@ -188,15 +197,18 @@ def sample_report(bag: str | Path, dt_ns: int, prefix: str = DEFAULT_PREFIX) -> 
         on_grid = stamps % dt_ns == 0
         ks = stamps[on_grid] // dt_ns
         unique = np.unique(ks)
-        missing = sorted(set(range(0, int(unique.max()) + 1)) - set(unique.tolist())) if _sample_topic(topic, prefix) else []
+        missing = (sorted(set(range(int(unique.min()), int(unique.max()) + 1)) - set(unique.tolist()))
+                   if _sample_topic(topic, prefix) and unique.size else [])
         out[topic] = TopicSamples(topic, int(stamps.size), int(stamps.min()), int(stamps.max()),
                                   int((~on_grid).sum()), int(ks.size - unique.size), missing)
     return out
 
 
 # ------------------------------------------------------------------------------------ comparison
-def _numbers(obj: Any, out: list[float]) -> None:
-    """Append every number of a decoded rosbags message, depth first, in field order."""
+def _numbers(obj: Any, out: list[float], path: str = "", skip: frozenset[str] = frozenset()) -> None:
+    """Append every number of a decoded rosbags message, depth first, in field order (dotted ``skip`` paths left out)."""
+    if path in skip:
+        return
     if isinstance(obj, (bool, int, float, np.integer, np.floating)):
         out.append(float(obj))
     elif isinstance(obj, np.ndarray):
@@ -204,21 +216,22 @@ def _numbers(obj: Any, out: list[float]) -> None:
             out.extend(float(v) for v in obj.ravel())
         else:
             for v in obj.ravel():
-                _numbers(v, out)
+                _numbers(v, out, path, skip)
     elif isinstance(obj, (list, tuple)):
         for v in obj:
-            _numbers(v, out)
+            _numbers(v, out, path, skip)
     elif isinstance(obj, str):
         return
     elif hasattr(obj, "__dataclass_fields__"):
         for name in obj.__dataclass_fields__:
-            _numbers(getattr(obj, name), out)
+            if not name.startswith("__"):
+                _numbers(getattr(obj, name), out, f"{path}.{name}" if path else name, skip)
 
 
-def decoded_numbers(data: bytes, msgtype: str) -> list[float]:
-    """Every number of a CDR payload, decoded with the Jazzy typestore."""
+def decoded_numbers(data: bytes, msgtype: str, skip: Iterable[str] = ()) -> list[float]:
+    """Every number of a CDR payload, decoded with the Jazzy typestore (dotted field paths in ``skip`` left out)."""
     out: list[float] = []
-    _numbers(jazzy_typestore().deserialize_cdr(data, msgtype), out)
+    _numbers(jazzy_typestore().deserialize_cdr(data, msgtype), out, "", frozenset(skip))
     return out
 
 
@@ -262,9 +275,16 @@ class BagComparison:
         return "\n".join(lines)
 
 
-def compare_bags(a: str | Path, b: str | Path, ignore: Iterable[str] = ()) -> BagComparison:
-    """Message-by-message comparison per topic (messages in bag order, i.e. by bag time)."""
+def compare_bags(a: str | Path, b: str | Path, ignore: Iterable[str] = (),
+                 skip_fields: Mapping[str, Iterable[str]] | None = None) -> BagComparison:
+    """Message-by-message comparison per topic (messages in bag order, i.e. by bag time).
+
+    ``ignore``: topics left out. ``skip_fields``: {topic: dotted field paths} left out of the
+    numbers compared for differing payloads (e.g. ``pose.covariance``); such messages are then not
+    counted as identical unless their bytes are.
+    """
     ignore = set(ignore)
+    skips = {t: frozenset(f) for t, f in (skip_fields or {}).items()}
     ra = {k: v for k, v in read_raw_messages(a).items() if k not in ignore}
     rb = {k: v for k, v in read_raw_messages(b).items() if k not in ignore}
     topics: dict[str, TopicComparison] = {}
@@ -277,7 +297,8 @@ def compare_bags(a: str | Path, b: str | Path, ignore: Iterable[str] = ()) -> Ba
             if x.data == y.data:
                 identical += 1
                 continue
-            na, nb = decoded_numbers(x.data, x.msgtype), decoded_numbers(y.data, y.msgtype)
+            skip = skips.get(topic, frozenset())
+            na, nb = decoded_numbers(x.data, x.msgtype, skip), decoded_numbers(y.data, y.msgtype, skip)
             if len(na) != len(nb):
                 worst = math.inf
                 continue
@@ -289,16 +310,51 @@ def compare_bags(a: str | Path, b: str | Path, ignore: Iterable[str] = ()) -> Ba
 
 
 # ------------------------------------------------------------------------------------ metrics
-def metrics_document(bag: str | Path, scenario_file: str | Path, extra: Mapping[str, Any] | None = None) -> dict[str, Any]:
-    """metrics.json content of a bag: bag_metrics.metrics_from_bag plus the runner's run information."""
+def _internals_cover_part_of_the_run(bag: Path, prefix: str) -> bool:
+    """True if a controller-internal topic has fewer samples than the true odometry (run-time switch)."""
+    from .bag_reader import read_topic_list
+
+    from rosbags.highlevel import AnyReader
+
+    names = {TOPICS[k].resolve(prefix) for k in CONTROLLER_INTERNAL_KEYS}
+    if not names & set(read_topic_list(bag)):
+        return False
+    with AnyReader([bag], default_typestore=jazzy_typestore()) as reader:
+        count = {c.topic: c.msgcount for c in reader.connections}
+    n = count.get(TOPICS["odom_true"].resolve(prefix), 0)
+    return any(count.get(t, n) != n for t in names)
+
+
+def metrics_document(bag: str | Path, scenario_file: str | Path, extra: Mapping[str, Any] | None = None,
+                     prefix: str = DEFAULT_PREFIX) -> dict[str, Any]:
+    """metrics.json content of a bag: bag_metrics.metrics_from_bag plus the runner's run information.
+
+    A run-time switch of law leaves controller-internal topics over part of the run, which
+    bag_reader.read_run_arrays refuses; the metrics are then computed on a copy of the bag without
+    them (``metrics_note`` says so). That copy has no reference-model states, so the metrics then
+    use the guidance reference unless the scenario's law needs its own (authors' heading rule).
+    """
+    import tempfile
+
     from .bag_metrics import metrics_from_bag
     from .scenario import read_resolved
 
     sc = read_resolved(scenario_file)
     sim = sc.simulation
-    readable = readable_bag(bag)
-    m = metrics_from_bag(readable, sc)
-    run = read_run_arrays(readable)
+    readable = readable_bag(bag, prefix)
+    note = None
+    with tempfile.TemporaryDirectory(prefix="bag_metrics_") as tmp:
+        source = readable
+        if _internals_cover_part_of_the_run(readable, prefix):
+            internals = {TOPICS[k].resolve(prefix) for k in CONTROLLER_INTERNAL_KEYS}
+            raw = read_raw_messages(readable)
+            source = Path(tmp) / "bag"
+            write_bag(source, {t: (msgs[0].msgtype, [(m.timestamp, m.data) for m in msgs])
+                               for t, msgs in raw.items() if msgs and t not in internals}, prefix)
+            note = ("controller internals cover only part of the run (run-time switch of law): "
+                    "metrics computed without them")
+        m = metrics_from_bag(source, sc)
+        run = read_run_arrays(source, prefix)
     info: dict[str, Any] = {
         "scenario": sc.name,
         "controller": sc.controller.name,
@@ -312,12 +368,20 @@ def metrics_document(bag: str | Path, scenario_file: str | Path, extra: Mapping[
         "samples_expected": sim.n_steps + 1,
         "samples_recorded": int(run.t_ns.shape[0]),
     }
+    if note:
+        info["metrics_note"] = note
     return {**info, **m, **(dict(extra) if extra else {})}
+
+
+#: Exit status of the CLI when ``check`` (or ``metrics --check``) finds an incomplete bag.
+EXIT_INCOMPLETE = 3
 
 
 def _cmd_metrics(args: argparse.Namespace) -> int:
     from .metrics import write_metrics_json
 
+    if args.check and _cmd_check(args) != 0:
+        return EXIT_INCOMPLETE
     extra = json.loads(args.extra) if args.extra else None
     doc = metrics_document(args.bag, args.scenario, extra)
     write_metrics_json(args.out, doc)
@@ -332,16 +396,25 @@ def _cmd_check(args: argparse.Namespace) -> int:
     sc = read_resolved(args.scenario)
     n_samples = sc.simulation.n_steps + 1
     report = sample_report(readable_bag(args.bag), sc.simulation.dt_ns)
+    last_ns = sc.simulation.n_steps * sc.simulation.dt_ns
+    by_name = {TOPICS[k].resolve(DEFAULT_PREFIX): k for k in TOPICS if not TOPICS[k].is_pattern}
     ok = True
     for topic, r in sorted(report.items()):
-        key = next((k for k in NON_SAMPLE_TOPIC_KEYS if TOPICS[k].resolve(DEFAULT_PREFIX) == topic), None)
-        expected = 1 if key == "reference_path" else (None if key == "diagnostics" else n_samples)
-        good = (expected is None or r.count == expected) and (key is not None or r.complete)
+        key = by_name.get(topic)
+        if key in CONTROLLER_INTERNAL_KEYS:
+            # present while a law that has them runs (a run-time switch starts or ends them): one
+            # message per step over one unbroken stretch
+            expected = None
+            good = r.complete
+        else:
+            expected = 1 if key == "reference_path" else (None if key == "diagnostics" else n_samples)
+            good = (expected is None or r.count == expected) and (key in NON_SAMPLE_TOPIC_KEYS or (
+                r.complete and r.first_ns == 0 and r.last_ns == last_ns))
         ok &= good
         print(f"{'ok ' if good else 'BAD'} {topic}: {r.count}" + (f" (expected {expected})" if expected else "")
               + (f", missing {len(r.missing)} e.g. k={r.missing[:5]}" if r.missing else "")
               + (f", {r.duplicates} duplicates" if r.duplicates else "") + (f", {r.off_grid} off grid" if r.off_grid else ""))
-    return 0 if ok else 1
+    return 0 if ok else EXIT_INCOMPLETE
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -353,6 +426,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     m.add_argument("--scenario", required=True, type=Path, help="resolved scenario file of the run")
     m.add_argument("--out", required=True, type=Path)
     m.add_argument("--extra", default="", help="JSON object merged into the document")
+    m.add_argument("--check", action="store_true", help="first run `check`; exit 3 without metrics if it fails")
     c = sub.add_parser("check", help="one message per sample on every per-sample topic, path once")
     c.add_argument("--bag", required=True, type=Path)
     c.add_argument("--scenario", required=True, type=Path)
@@ -361,9 +435,9 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 __all__ = [
-    "BagComparison", "NON_SAMPLE_TOPIC_KEYS", "SalvageReport", "SalvageWarning", "TopicComparison", "TopicSamples",
+    "BagComparison", "CONTROLLER_INTERNAL_KEYS", "EXIT_INCOMPLETE", "NON_SAMPLE_TOPIC_KEYS", "SalvageReport", "SalvageWarning", "TopicComparison", "TopicSamples",
     "bag_is_closed", "compare_bags", "decoded_numbers", "main", "mcap_file", "metrics_document", "read_bag_arrays",
-    "readable_bag", "salvage_bag", "sample_report",
+    "readable_bag", "salvage_bag", "sample_report", "write_bag",
 ]
 
 if __name__ == "__main__":

@@ -1,0 +1,311 @@
+"""Lockstep speed of the node graph against the DDS round-trip bound, and realtime control-period jitter.
+
+  .venv/bin/python bench/bench_lockstep.py [--ring-seconds 5] [--duration 25] [--realtime-duration 10]
+                                           [--scenario paper_ideal] [--controller mrafc] [--skip-graph]
+                                           [--skip-realtime]
+
+1. Bound: a 3-process DDS ring with the critical path's hops and messages, simulator -> noise
+   (nav_msgs/Odometry) -> controller (nav_msgs/Odometry) -> simulator (std_msgs/Float64MultiArray),
+   lockstep QoS, pre-serialized payloads published raw and taken raw by a plain wait-set loop, no
+   work per hop. Laps per second = the most lockstep steps per second these processes can do.
+2. Lockstep: the full graph (scripts/launch_suite.sh: six processes incl. the recorder) on a
+   200 Hz scenario (dt 5 ms) of ``--duration`` simulated seconds. Steps/s = samples between the
+   first and last /clock over the simulator's publish times of those two messages (DDS source
+   timestamps, kept by the recorder in bag_counts.json), so start-up and shutdown are excluded.
+   Ratio = steps/s / ring laps/s (target >= 0.70); real-time factor = simulated s / wall s.
+3. Realtime: the same graph with ``simulation.time_mode: realtime``; the bench subscribes to the
+   controller's command (thruster_manager/input_stamped) and compares the controller's publish
+   times (DDS source timestamps) with the commands' stamps: jitter = |(w_k - w_0) - (t_k - t_0)|
+   after removing the median offset, and the period error |dw - dt| between consecutive commands;
+   p50 / p99 (target p99 <= 2 ms).
+
+Both processes groups run in a private ROS_DOMAIN_ID with ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import random
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+LAUNCH = REPO / "scripts" / "launch_suite.sh"
+RING_TOPICS = ("/bench/ring/odom_true", "/bench/ring/odom_measured", "/bench/ring/forces")
+RING_TYPES = ("nav_msgs/msg/Odometry", "nav_msgs/msg/Odometry", "std_msgs/msg/Float64MultiArray")
+
+
+def child_env(domain_id: int) -> dict[str, str]:
+    env = {k: v for k, v in os.environ.items() if k != "_ROS_WHEELS_BOOTSTRAP_COMPLETE"}
+    env.update(ROS_DOMAIN_ID=str(domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    return env
+
+
+# ------------------------------------------------------------------------------------ ring
+def _payload(msg_type: str) -> bytes:
+    from rclpy.serialization import serialize_message
+
+    from auv_msgs_py import conversions as conv
+
+    if msg_type == "nav_msgs/msg/Odometry":
+        return serialize_message(conv.state_to_odometry(np.linspace(0.1, 1.2, 12), 5_000_000))
+    return serialize_message(conv.thrusts_to_float64_multi_array(np.linspace(-1, 1, 6)))
+
+
+def ring_member(index: int, seconds: float, warmup: float) -> None:
+    """Member ``index`` of the ring: takes topic index-1, publishes topic index; member 0 measures."""
+    import rclpy
+    from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+
+    from auv_msgs_py.qos import qos_profile
+    from auv_msgs_py.topics import import_message_class
+
+    out_topic, out_type = RING_TOPICS[index], RING_TYPES[index]
+    in_topic, in_type = RING_TOPICS[index - 1], RING_TYPES[index - 1]
+    rclpy.init()
+    node = rclpy.create_node(f"ring_{index}")
+    qos = qos_profile("lockstep")
+    pub = node.create_publisher(import_message_class(out_type), out_topic, qos)
+    sub = node.create_subscription(import_message_class(in_type), in_topic, lambda _m: None, qos, raw=True)
+    payload = _payload(out_type)
+    deadline = time.monotonic() + 30
+    while (pub.get_subscription_count() < 1 or sub.get_publisher_count() < 1) and time.monotonic() < deadline:
+        time.sleep(0.01)
+    ws = _rclpy.WaitSet(1, 0, 0, 0, 0, 0, node.context.handle)
+    handle = sub.handle
+    laps = 0
+    result: dict[str, Any] = {}
+    if index == 0:
+        time.sleep(0.5)  # the others finish matching too
+        t_measure = None
+        t_end = None
+        lat: list[float] = []
+        start = time.perf_counter()
+        t_send = time.perf_counter()
+        pub.publish(payload)
+        while True:
+            ws.clear_entities()
+            ws.add_subscription(handle)
+            ws.wait(1_000_000_000)
+            if handle.take_message(sub.msg_type, True) is None:
+                if time.perf_counter() - start > warmup + seconds + 10:
+                    break
+                continue
+            now = time.perf_counter()
+            if t_measure is None and now - start >= warmup:
+                t_measure, laps = now, 0
+            elif t_measure is not None:
+                laps += 1
+                lat.append(now - t_send)
+                if now - t_measure >= seconds:
+                    t_end = now
+                    break
+            t_send = time.perf_counter()
+            pub.publish(payload)
+        if t_measure is not None and t_end is not None:
+            a = np.array(lat) * 1e3
+            result = {"laps": laps, "seconds": t_end - t_measure, "laps_per_s": laps / (t_end - t_measure),
+                      "lap_ms_p50": float(np.percentile(a, 50)), "lap_ms_p99": float(np.percentile(a, 99))}
+        print(json.dumps(result), flush=True)
+    else:
+        while True:
+            ws.clear_entities()
+            ws.add_subscription(handle)
+            ws.wait(2_000_000_000)
+            if handle.take_message(sub.msg_type, True) is None:
+                break  # quiet for 2 s: the measurement is over
+            pub.publish(payload)
+    node.destroy_node()
+    rclpy.shutdown()
+
+
+def run_ring(seconds: float, warmup: float = 1.0) -> dict[str, Any]:
+    domain = random.randint(1, 101)
+    procs = [subprocess.Popen([sys.executable, __file__, "--ring-member", str(i), "--ring-seconds", str(seconds)],
+                              env=child_env(domain), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+             for i in (1, 2, 0)]
+    try:
+        out, err = procs[-1].communicate(timeout=seconds + warmup + 60)
+        for p in procs[:-1]:
+            p.wait(timeout=15)
+    finally:
+        for p in procs:
+            if p.poll() is None:
+                p.kill()
+                p.wait()
+    lines = [ln for ln in out.splitlines() if ln.startswith("{")]
+    if not lines or not json.loads(lines[-1]):
+        raise RuntimeError(f"ring measurement failed: {err[-2000:]}")
+    return json.loads(lines[-1])
+
+
+# ------------------------------------------------------------------------------------ graph runs
+def resolve_scenario(scenario: str, controller: str, duration: float, out: Path, realtime: bool) -> Path:
+    """A resolved scenario file (optionally switched to realtime) for launch_suite.sh --scenario FILE."""
+    import yaml
+
+    path = out / ("scenario_realtime.yaml" if realtime else "scenario_lockstep.yaml")
+    exe = Path(sys.executable).with_name("auv-experiment")
+    cmd = [str(exe) if exe.exists() else "auv-experiment", "resolve", "--scenario", scenario, "--profile", "default",
+           "--controller", controller, "--duration", str(duration), "--out", str(path)]
+    subprocess.run(cmd, check=True, env=child_env(0), capture_output=True, text=True)
+    doc = yaml.safe_load(path.read_text())
+    doc["simulation"]["time_mode"] = "realtime" if realtime else "lockstep"
+    path.write_text(yaml.safe_dump(doc, sort_keys=False))
+    return path
+
+
+def launch(scenario_file: Path, controller: str, out: Path, domain: int, timeout: int) -> subprocess.CompletedProcess:
+    return subprocess.run(["bash", str(LAUNCH), "--scenario", str(scenario_file), "--controller", controller,
+                           "--out", str(out), "--domain-id", str(domain), "--timeout", str(timeout)],
+                          env=child_env(domain), capture_output=True, text=True, timeout=timeout + 120)
+
+
+def graph_lockstep(scenario: str, controller: str, duration: float, work: Path) -> dict[str, Any]:
+    sc = resolve_scenario(scenario, controller, duration, work, realtime=False)
+    out = work / "lockstep"
+    started = time.perf_counter()
+    proc = launch(sc, controller, out, random.randint(1, 101), timeout=int(60 + duration * 20))
+    wall_total = time.perf_counter() - started
+    if proc.returncode != 0:
+        raise RuntimeError(f"launch_suite.sh failed ({proc.returncode}):\n{proc.stderr[-3000:]}")
+    counts = json.loads((out / controller / "bag_counts.json").read_text())
+    first, last = counts["clock_source_first_ns"], counts["clock_source_last_ns"]
+    steps = counts["received"]["/clock"] - 1
+    seconds = (last - first) * 1e-9
+    dt = 0.005
+    return {"steps": steps, "seconds": seconds, "steps_per_s": steps / seconds, "realtime_factor": steps * dt / seconds,
+            "wall_total_s": wall_total, "messages": counts["total_received"]}
+
+
+def graph_realtime(scenario: str, controller: str, duration: float, work: Path) -> dict[str, Any]:
+    """Realtime run with a bench subscriber on the controller's command topic."""
+    sc = resolve_scenario(scenario, controller, duration, work, realtime=True)
+    out = work / "realtime"
+    domain = random.randint(1, 101)
+    listener = subprocess.Popen([sys.executable, __file__, "--listen-commands", str(duration + 60)],
+                                env=child_env(domain), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(1.0)
+    proc = launch(sc, controller, out, domain, timeout=int(60 + duration * 3))
+    try:
+        lout, lerr = listener.communicate(timeout=30)
+    except subprocess.TimeoutExpired:
+        listener.kill()
+        lout, lerr = listener.communicate()
+    if proc.returncode != 0:
+        raise RuntimeError(f"launch_suite.sh (realtime) failed ({proc.returncode}):\n{proc.stderr[-3000:]}")
+    lines = [ln for ln in lout.splitlines() if ln.startswith("{")]
+    if not lines:
+        raise RuntimeError(f"command listener got nothing: {lerr[-2000:]}")
+    data = json.loads(lines[-1])
+    stamps = np.array(data["stamp_ns"], dtype=np.int64)
+    source = np.array(data["source_ns"], dtype=np.int64)
+    order = np.argsort(stamps)
+    stamps, source = stamps[order], source[order]
+    rel = (source - source[0]) - (stamps - stamps[0])
+    rel = rel - np.median(rel)
+    period_err = np.abs(np.diff(source) - np.diff(stamps))
+    return {
+        "commands": int(stamps.size),
+        "jitter_ms_p50": float(np.percentile(np.abs(rel), 50) * 1e-6),
+        "jitter_ms_p99": float(np.percentile(np.abs(rel), 99) * 1e-6),
+        "period_error_ms_p50": float(np.percentile(period_err, 50) * 1e-6),
+        "period_error_ms_p99": float(np.percentile(period_err, 99) * 1e-6),
+        "control_period_ms": float(np.median(np.diff(stamps)) * 1e-6),
+    }
+
+
+def listen_commands(seconds: float) -> None:
+    """Collect (header stamp, DDS source timestamp) of every commanded wrench until quiet after data."""
+    import rclpy
+    from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+
+    from auv_eval.recording.cdr_stamp import leading_time_ns
+    from auv_msgs_py.qos import qos_profile
+    from auv_msgs_py.topics import TOPICS
+
+    spec = TOPICS["commanded_wrench"]
+    rclpy.init()
+    node = rclpy.create_node("bench_command_listener")
+    q = qos_profile(spec.qos_key(realtime=True))
+    sub = node.create_subscription(spec.msg_class(), spec.resolve(), lambda _m: None, q, raw=True)
+    ws = _rclpy.WaitSet(1, 0, 0, 0, 0, 0, node.context.handle)
+    stamps: list[int] = []
+    sources: list[int] = []
+    end = time.monotonic() + seconds
+    last_data = None
+    while time.monotonic() < end:
+        ws.clear_entities()
+        ws.add_subscription(sub.handle)
+        ws.wait(200_000_000)
+        got = False
+        while (taken := sub.handle.take_message(sub.msg_type, True)) is not None:
+            stamps.append(leading_time_ns(taken[0]))
+            sources.append(int(taken[1]["source_timestamp"]))
+            got = True
+        if got:
+            last_data = time.monotonic()
+        elif last_data is not None and time.monotonic() - last_data > 2.0:
+            break
+    print(json.dumps({"stamp_ns": stamps, "source_ns": sources}), flush=True)
+    node.destroy_node()
+    rclpy.shutdown()
+
+
+# ------------------------------------------------------------------------------------ main
+def main() -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--ring-seconds", type=float, default=5.0)
+    p.add_argument("--duration", type=float, default=25.0, help="simulated seconds of the lockstep run")
+    p.add_argument("--realtime-duration", type=float, default=10.0)
+    p.add_argument("--scenario", default="paper_ideal")
+    p.add_argument("--controller", default="mrafc", choices=("lqr", "mrac", "mrafc"))
+    p.add_argument("--skip-graph", action="store_true")
+    p.add_argument("--skip-realtime", action="store_true")
+    p.add_argument("--ring-member", type=int, default=None, help=argparse.SUPPRESS)
+    p.add_argument("--listen-commands", type=float, default=None, help=argparse.SUPPRESS)
+    args = p.parse_args()
+    if args.ring_member is not None:
+        ring_member(args.ring_member, args.ring_seconds, warmup=1.0)
+        return 0
+    if args.listen_commands is not None:
+        listen_commands(args.listen_commands)
+        return 0
+
+    print(f"bench_lockstep: {os.cpu_count()} CPUs")
+    ring = run_ring(args.ring_seconds)
+    print(f"DDS ring, 3 processes / 3 hops (Odometry, Odometry, Float64MultiArray; raw, wait-set loop):")
+    print(f"  {ring['laps_per_s']:8.0f} laps/s   lap p50 {ring['lap_ms_p50']:.3f} ms  p99 {ring['lap_ms_p99']:.3f} ms"
+          f"   = the lockstep bound (steps/s)")
+    status = 0
+    with tempfile.TemporaryDirectory(prefix="bench_lockstep_") as tmp:
+        work = Path(tmp)
+        if not args.skip_graph:
+            g = graph_lockstep(args.scenario, args.controller, args.duration, work)
+            ratio = g["steps_per_s"] / ring["laps_per_s"]
+            print(f"full graph lockstep ({args.scenario}/{args.controller}, 200 Hz, {args.duration:g} s simulated, "
+                  f"6 processes incl. recorder):")
+            print(f"  {g['steps_per_s']:8.0f} steps/s  ({g['steps']} steps in {g['seconds']:.2f} s; "
+                  f"{g['messages']} messages recorded; launch total {g['wall_total_s']:.1f} s)")
+            print(f"  ratio to the ring bound: {ratio:.2f}   (target >= 0.70){'' if ratio >= 0.70 else '  BELOW TARGET'}")
+            print(f"  real-time factor: {g['realtime_factor']:.1f}x")
+        if not args.skip_realtime:
+            r = graph_realtime(args.scenario, args.controller, args.realtime_duration, work)
+            print(f"realtime mode ({args.realtime_duration:g} s, control period {r['control_period_ms']:.1f} ms, "
+                  f"{r['commands']} commands):")
+            print(f"  jitter of command publish time vs stamp: p50 {r['jitter_ms_p50']:.3f} ms  "
+                  f"p99 {r['jitter_ms_p99']:.3f} ms   (target p99 <= 2 ms)"
+                  f"{'' if r['jitter_ms_p99'] <= 2.0 else '  ABOVE TARGET'}")
+            print(f"  period error |dw - dt|: p50 {r['period_error_ms_p50']:.3f} ms  p99 {r['period_error_ms_p99']:.3f} ms")
+    return status
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,153 @@
+"""scripts/launch_suite.sh end to end: six processes over real DDS, against the in-process runner.
+
+For each controller a short scenario (1.5 s simulated, 301 samples) runs once as the node graph
+and once in process (``auv-experiment run``) with the same scenario, profile and seed. The DDS bag
+must hold one message per sample on every per-sample topic (bag times exactly k * dt_ns), the path
+once, and agree with the in-process bag message by message within 1e-12 in every decoded number
+(/diagnostics excluded: the nodes' health messages are not the runner's per-sample status).
+metrics.json from the bag must give the runner's numbers.
+
+Two differences are known and kept visible as strict xfails (they pass once fixed upstream):
+the runner's bag has zero covariance on the measured odometry where the noise node publishes the
+noise model's covariance, and the payloads are not bit-identical because the controller node reads
+the attitude back from the odometry quaternion while the in-process controller gets the Euler
+angles directly (differences of a few 1e-16 that grow to ~1e-13 within 1.5 s).
+"""
+from __future__ import annotations
+
+import json
+import math
+import random
+import subprocess
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+
+from auv_eval.bag_reading import BagComparison, compare_bags, sample_report
+from auv_eval.scenario import read_resolved
+from auv_msgs_py.topics import TOPICS
+
+from ros_process_helpers import VENV_BIN, kill_leftovers, launch_command, processes_with, ros_env
+
+DURATION = 1.5
+CASES = [  # controller, scenario, profile, seed
+    ("lqr", "paper_ideal", "default", None),
+    ("mrac", "paper_disturbance", "paper", None),
+    ("mrafc", "paper_noise", "default", 7),
+]
+DIAGNOSTICS = TOPICS["diagnostics"].resolve()
+PATH = TOPICS["reference_path"].resolve()
+MEASURED = TOPICS["odom_measured"].resolve()
+COVARIANCES = ("pose.covariance", "twist.covariance")
+TOLERANCE = 1e-12
+
+
+@dataclass
+class Runs:
+    controller: str
+    launch_dir: Path
+    in_process_dir: Path
+    launch: subprocess.CompletedProcess
+    leftovers: list[tuple[int, str]]
+
+    @property
+    def bag(self) -> Path:
+        return self.launch_dir / self.controller / "bag"
+
+    @property
+    def reference_bag(self) -> Path:
+        return self.in_process_dir / self.controller / "bag"
+
+    def comparison(self, skip_covariance: bool = True) -> BagComparison:
+        skip = {MEASURED: COVARIANCES} if skip_covariance else None
+        return compare_bags(self.bag, self.reference_bag, ignore=[DIAGNOSTICS], skip_fields=skip)
+
+
+@pytest.fixture(scope="module", params=CASES, ids=[c[0] for c in CASES])
+def runs(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory) -> Runs:
+    controller, scenario, profile, seed = request.param
+    root = tmp_path_factory.mktemp(f"launch_{controller}")
+    domain = random.randint(1, 101)
+    extra = ["--profile", profile] + (["--seed", str(seed)] if seed is not None else [])
+    out = root / "launch"
+    try:
+        proc = subprocess.run(launch_command(scenario, controller, out, domain, DURATION, extra),
+                              env=ros_env(domain), capture_output=True, text=True, timeout=150)
+        leftovers = processes_with(str(out))
+    finally:
+        kill_leftovers(str(out))
+    cmd = [str(VENV_BIN / "auv-experiment"), "run", "--scenario", scenario, "--controller", controller,
+           "--profile", profile, "--duration", str(DURATION), "--out", str(root / "in_process"), "--quiet"]
+    if seed is not None:
+        cmd += ["--seed", str(seed)]
+    ref = subprocess.run(cmd, env=ros_env(0), capture_output=True, text=True, timeout=120)
+    assert ref.returncode == 0, ref.stderr
+    return Runs(controller, out, root / "in_process", proc, leftovers)
+
+
+@pytest.mark.ros
+def test_the_launch_succeeds_and_leaves_no_process(runs: Runs) -> None:
+    assert runs.launch.returncode == 0, runs.launch.stdout + runs.launch.stderr
+    assert runs.leftovers == []
+    assert "done in" in runs.launch.stdout
+    for node in ("recorder", "simulator", "disturbance", "noise", "reference", "controller"):
+        assert (runs.launch_dir / "logs" / f"{node}.log").is_file(), node
+
+
+@pytest.mark.ros
+def test_every_sample_topic_has_one_message_per_step_and_the_path_one(runs: Runs) -> None:
+    sc = read_resolved(runs.launch_dir / "scenario.yaml")
+    n_samples = sc.simulation.n_steps + 1
+    assert n_samples == round(DURATION / sc.simulation.dt) + 1
+    report = sample_report(runs.bag, sc.simulation.dt_ns)
+    assert report[PATH].count == 1
+    sample_topics = [t for t in report if t not in (PATH, DIAGNOSTICS)]
+    # /clock, 3 odometry streams, 2 wrenches, 2 thrust records, 6 per-thruster commands [+ internals]
+    assert len(sample_topics) >= 14
+    for topic in sample_topics:
+        r = report[topic]
+        assert r.count == n_samples and r.complete, f"{topic}: {r}"
+        assert r.first_ns == 0 and r.last_ns == (n_samples - 1) * sc.simulation.dt_ns
+
+
+@pytest.mark.ros
+def test_the_dds_bag_agrees_with_the_in_process_bag(runs: Runs) -> None:
+    cmp = runs.comparison()
+    assert cmp.only_in_a == [] and cmp.only_in_b == [], cmp.summary()
+    for t in cmp.topics.values():
+        assert t.count_a == t.count_b and t.timestamps_equal, cmp.summary()
+    assert cmp.max_abs_difference <= TOLERANCE, cmp.summary()
+    # inputs that do not depend on the closed loop are bit-identical
+    for topic in ("/clock", TOPICS["reference_state"].resolve(), PATH):
+        assert cmp.topics[topic].identical, topic
+
+
+@pytest.mark.ros
+def test_metrics_from_the_dds_bag_equal_the_runner_metrics(runs: Runs) -> None:
+    ours = json.loads((runs.launch_dir / runs.controller / "metrics.json").read_text())
+    theirs = json.loads((runs.in_process_dir / runs.controller / "metrics.json").read_text())
+    assert ours["samples_recorded"] == ours["samples_expected"] == theirs["samples_expected"]
+    for group in ("rms", "max_abs"):
+        for axis, v in theirs[group].items():
+            assert math.isclose(ours[group][axis], v, rel_tol=0, abs_tol=TOLERANCE), (group, axis)
+    assert ours["saturation_fraction"] == theirs["saturation_fraction"]
+    assert ours["diverged"] == theirs["diverged"]
+
+
+@pytest.mark.ros
+@pytest.mark.xfail(strict=True, reason="runner gap: its bag writes zero covariance on the measured odometry, "
+                                       "the noise node publishes the noise model's covariance")
+def test_measured_odometry_covariance_matches_the_runner(runs: Runs) -> None:
+    if runs.controller != "mrafc":  # the noisy case
+        pytest.skip("no sensor noise in this case")
+    cmp = runs.comparison(skip_covariance=False)
+    assert cmp.topics[MEASURED].max_abs_difference <= TOLERANCE, cmp.summary()
+
+
+@pytest.mark.ros
+@pytest.mark.xfail(strict=True, reason="gap: the controller node reads the attitude back from the odometry "
+                                       "quaternion, the in-process controller gets the Euler angles (~1e-16 steps)")
+def test_the_dds_bag_is_bit_identical_to_the_in_process_bag(runs: Runs) -> None:
+    cmp = runs.comparison()
+    assert cmp.identical, cmp.summary()
