@@ -126,7 +126,10 @@ def sweep_definition_path(name_or_path: str) -> Path:
             raise ConfigError("<file>", "sweep definition file not found", p)
         return p
     beside = Path(__file__).resolve().parent.parent / SWEEP_DIR
-    directory = beside if beside.is_dir() else share_file("auv_eval", SWEEP_DIR)
+    try:
+        directory = beside if beside.is_dir() else share_file("auv_eval", SWEEP_DIR)
+    except FileNotFoundError:
+        raise ConfigError("definition", f"unknown sweep definition {name_or_path!r} (no {SWEEP_DIR} installed)") from None
     p = directory / f"{name_or_path}.yaml"
     if not p.is_file():
         known = ", ".join(sorted(q.stem for q in directory.glob("*.yaml")))
@@ -251,15 +254,15 @@ def _step_reporter(task_index: int, report: Callable[[int, float], None] | None)
 
 def run_task(spec: SweepSpec, task: SweepTask, report: Callable[[int, float], None] | None = None) -> dict[str, Any]:
     """Run one task (in a worker or in process): {"task": index, "runs": [{seed, metrics}], ...}."""
-    from .experiment import run_metrics, simulate
-    from .sweeps.batched_loop import batched_metrics
+    from .experiment import simulate
+    from .sweeps.batched_loop import batched_metrics, seed_run_metrics
 
     started = time.perf_counter()
     on_progress = _step_reporter(task.index, report)
     sc = point_scenario(spec, task.point, task.controller, task.seeds[0])
     if len(task.seeds) == 1:
         result, parts = simulate(sc, task.controller, on_progress=on_progress)
-        metrics = [run_metrics(sc, task.controller, result, parts)]
+        metrics = [seed_run_metrics(sc, task.controller, result, parts)]
         path = "scalar"
     else:
         metrics = batched_metrics(sc, task.controller, task.seeds, on_progress=on_progress)
@@ -441,7 +444,8 @@ def run_sweep(spec: SweepSpec, out_dir: str | os.PathLike[str] | None = None, jo
     timing = {"jobs": jobs, "tasks": len(plan.tasks), "runs": len(runs), "samples_per_run": plan.steps,
               "plan_s": t_plan, "run_s": t_run, "wall_s": time.perf_counter() - t0,
               "batched_tasks": sum(1 for r in task_results if r["path"] == "batched"),
-              "task_wall_time_s": sum(r["wall_time_s"] for r in task_results)}
+              "task_wall_time_s": sum(r["wall_time_s"] for r in task_results),
+              "rclpy_imported_in_workers": any(r["rclpy_imported"] for r in task_results)}
     outcome = SweepOutcome(spec, plan, runs, cells, limits, timing)
     if out_dir is not None:
         from .sweeps.sweep_report import write_reports

@@ -133,6 +133,23 @@ def run_batched_loop(scenario: Scenario, controller: str, seeds: Sequence[int],
     return logs, parts
 
 
+def seed_run_metrics(scenario: Scenario, controller: str, result: ClosedLoopResult, parts: RunParts) -> dict[str, Any]:
+    """experiment.run_metrics, or for a run stopped at its very first step (no finite sample, where
+    run_metrics has nothing to average) the same keys with no numbers and diverged at t = 0."""
+    if len(result.t) > 0:
+        return run_metrics(scenario, controller, result, parts)
+    probe = ClosedLoopResult(t=np.zeros(1), x_true=np.zeros((1, 12)), x_meas=np.zeros((1, 12)),
+                             eta_ref=np.zeros((1, 6)), nu_ref=np.zeros((1, 6)), tau_c=np.zeros((1, 6)),
+                             thrusts=np.zeros((1, 6)), tau=np.zeros((1, 6)), tau_ext=np.zeros((1, 6)))
+    m = run_metrics(scenario, controller, probe, parts)
+    for group in ("rms", "rms_unwrapped", "max_abs", "rms_guidance"):
+        if group in m:
+            m[group] = {axis: None for axis in m[group]}
+    m.update(saturation_fraction=None, diverged=True, divergence_time=0.0, samples=0, duration=0.0,
+             divergence_reason="non-finite state or command at the first step (no finite sample)")
+    return m
+
+
 def batched_metrics(scenario: Scenario, controller: str, seeds: Sequence[int],
                     on_progress: Callable[[int, int], None] | None = None) -> list[dict[str, Any]]:
     """experiment.run_metrics of each seed's run (the seed's scenario via with_seed), in seed order."""
@@ -140,8 +157,8 @@ def batched_metrics(scenario: Scenario, controller: str, seeds: Sequence[int],
     out = []
     for i, s in enumerate(seeds):
         sc = with_seed(scenario, s)
-        out.append(run_metrics(sc, controller, logs.result(i, sc.noise.mode), parts))
+        out.append(seed_run_metrics(sc, controller, logs.result(i, sc.noise.mode), parts))
     return out
 
 
-__all__ = ["BatchedLogs", "batched_metrics", "run_batched_loop"]
+__all__ = ["BatchedLogs", "batched_metrics", "run_batched_loop", "seed_run_metrics"]
