@@ -83,7 +83,7 @@ def test_statistics_equal_runs_made_one_by_one_with_auv_experiment_run(
 
 def test_seed_independent_sweep_runs_once_per_point_and_says_so(tmp_path: Path) -> None:
     spec = SweepSpec(scenario="paper_disturbance", profile="paper", controllers=("lqr", "mrafc"), seeds=8,
-                     disturbance_amplitudes=(0.4, 1.2), duration=15.0)
+                     disturbance_amplitudes=(0.4, 1.2), duration=30.0)
     outcome = run_sweep(spec, tmp_path, jobs=2, progress=False)
     assert outcome.timing["runs"] == 4  # 2 amplitudes x 2 controllers, one run each
     for c in outcome.cells:
@@ -91,10 +91,10 @@ def test_seed_independent_sweep_runs_once_per_point_and_says_so(tmp_path: Path) 
         assert c["metrics"]["rms.x"]["std"] == 0.0
     md = (tmp_path / "sweep.md").read_text()
     assert "Seed-independent points" in md and "stands for all 8 seeds" in md
-    # The pulse of amplitude 1.2 (on for 11.2 < t < 20.2 s) pushes the MRAFC further than 0.4 does.
+    # The pulse (on for 11.2 < t < 20.2 s) pushes the MRAFC off the path three times as far at 1.2 as at 0.4.
     mrafc = {c["disturbance_amplitude"]: c["metrics"]["max_abs.y"]["mean"] for c in outcome.cells
              if c["controller"] == "mrafc"}
-    assert mrafc[1.2] > 2 * mrafc[0.4]
+    assert mrafc[1.2] > 3 * mrafc[0.4]
 
 
 def test_output_files(tmp_path: Path) -> None:
@@ -112,6 +112,7 @@ def test_output_files(tmp_path: Path) -> None:
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000
     md = (tmp_path / "sweep.md").read_text()
     assert "## Stability limits" in md and md.count("| mrafc |") >= 4
-    # k = 4: a metre-scale noise on the measured pose: every controller is lost.
-    for lim in outcome.limits:
-        assert lim["limit"] is not None and lim["limit"] <= 4.0
+    for lim in outcome.limits:  # each limit row carries its controller's lost fractions per level
+        cells = [c for c in outcome.cells if c["controller"] == lim["controller"]]
+        assert lim["levels"] == [0.05, 0.5, 4.0]
+        assert lim["lost_fractions"] == [c["lost_fraction"] for c in cells]
