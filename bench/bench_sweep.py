@@ -1,0 +1,66 @@
+#!/usr/bin/env python3
+"""Speed of `auv-experiment sweep`: one full run vs a 256-seed sweep of the same configuration.
+
+Configuration: paper_noise (sensor noise k = 0.15), MRAFC, paper profile (Euler, dt 0.005 s), 125 s
+simulated (25 001 samples). Baseline measured in the same run: one `auv-experiment run --no-bag`
+(auv_eval.experiment.run_controller, scalar closed loop). The sweep runs the 256 seeds as vectorised
+ensembles (auv_eval.sweeps.batched_loop) on all cores and writes its outputs. Target: sweep time
+<= 10 x one run (with 2 cores, process parallelism alone would give about 128 x).
+Run: .venv/bin/python bench/bench_sweep.py [--seeds N] [--duration S] [--jobs N]
+"""
+from __future__ import annotations
+
+import argparse
+import shutil
+import tempfile
+import time
+from pathlib import Path
+
+from auv_eval.experiment import run_controller
+from auv_eval.scenario import Overrides, resolve_scenario
+from auv_eval.sweep import SweepSpec, default_jobs, run_sweep
+
+TARGET_RATIO = 10.0
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--seeds", type=int, default=256)
+    parser.add_argument("--duration", type=float, default=None, help="simulated seconds (default: the paper's 125)")
+    parser.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
+    args = parser.parse_args()
+    jobs = args.jobs or default_jobs()
+    sc = resolve_scenario("paper_noise", "paper", Overrides(duration=args.duration, controller="mrafc"))
+    print(f"paper_noise / mrafc / paper: {sc.simulation.integrator}, dt {sc.simulation.dt} s, "
+          f"{sc.simulation.duration:g} s simulated, {sc.simulation.n_steps + 1} samples; {jobs} job(s)")
+    tmp = Path(tempfile.mkdtemp(prefix="bench_sweep_"))
+    try:
+        t0 = time.perf_counter()
+        run = run_controller(sc, "mrafc", tmp / "single", write_bag=False)
+        one = time.perf_counter() - t0
+        print(f"one run (auv-experiment run --no-bag path): {one:.2f} s wall, closed loop {run.sim_seconds:.2f} s, "
+              f"rms x {run.metrics['rms']['x']:.4g} m")
+        spec = SweepSpec(scenario="paper_noise", profile="paper", controllers=("mrafc",), seeds=args.seeds,
+                         duration=args.duration)
+        t0 = time.perf_counter()
+        outcome = run_sweep(spec, tmp / "sweep", jobs=jobs, progress=False)
+        sweep = time.perf_counter() - t0
+        t = outcome.timing
+        cell = outcome.cells[0]
+        print(f"{args.seeds}-seed sweep: {sweep:.2f} s wall ({t['tasks']} ensemble task(s), "
+              f"{t['task_wall_time_s']:.2f} s summed over tasks, plan {t['plan_s']:.2f} s), "
+              f"rms x {cell['metrics']['rms.x']['mean']:.4g} +- {cell['metrics']['rms.x']['std']:.2g} m")
+        seed0 = next(r for r in outcome.runs if r["seed"] == 0)["metrics"]["rms"]
+        print(f"seed 0 in the sweep == the single run: {seed0 == run.metrics['rms']}")
+        ratio = sweep / one
+        print(f"per run: {sweep / args.seeds * 1e3:.1f} ms in the sweep vs {one * 1e3:.0f} ms alone "
+              f"({one * args.seeds / sweep:.1f} x throughput)")
+        print(f"ratio sweep / one run: {ratio:.2f} x (target <= {TARGET_RATIO:g} x: "
+              f"{'met' if ratio <= TARGET_RATIO else 'NOT met'}; process parallelism alone: "
+              f"~{args.seeds / jobs:.0f} x)")
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()
