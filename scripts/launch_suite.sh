@@ -50,15 +50,17 @@ fi
 # The ROS wheels' start-up hook re-executes venv Python once and marks it; an inherited marker from
 # another venv breaks `import rclpy` in the children.
 unset _ROS_WHEELS_BOOTSTRAP_COMPLETE
+# Python for the scenario facts and the bag check: -P keeps the working directory off sys.path (run
+# from the repository root, ./auv_eval would shadow the installed package).
 if command -v ros2 >/dev/null 2>&1; then
     mode="ros2"
-    python_cmd=(python3)
+    python_cmd=(python3 -P)
 else
     mode="venv"
     if [ -x "$repo/.venv/bin/python" ]; then
-        python_cmd=("$repo/.venv/bin/python")
+        python_cmd=("$repo/.venv/bin/python" -P)
     else
-        python_cmd=(python3)
+        python_cmd=(python3 -P)
     fi
 fi
 
@@ -144,7 +146,11 @@ declare -A pid_of=()      # node -> pid (= process group id: started with setsid
 declare -a started=()     # start order
 cleaning=0
 
-group_alive() { kill -0 -- "-$1" 2>/dev/null; }
+# A node is alive while its leader or any process of its group is (the leader runs setsid first,
+# so right after the fork the group does not exist yet: check the pid too).
+group_alive() { kill -0 "$1" 2>/dev/null || kill -0 -- "-$1" 2>/dev/null; }
+# signal_group SIG PID: the whole group, or just the leader if it has not called setsid yet.
+signal_group() { kill -s "$1" -- "-$2" 2>/dev/null || kill -s "$1" "$2" 2>/dev/null; }
 
 # stop_group NODE SIGNAL_SEQUENCE...: send each signal to the node's process group, waiting
 # STOP_WAIT seconds (polled) after each, until the group is gone.
@@ -155,7 +161,7 @@ stop_group() {
     [ -n "$pid" ] || return 0
     for sig in INT TERM KILL; do
         group_alive "$pid" || break
-        kill -s "$sig" -- "-$pid" 2>/dev/null
+        signal_group "$sig" "$pid"
         case "$sig" in INT) limit=$STOP_WAIT_INT ;; TERM) limit=$STOP_WAIT_TERM ;; *) limit=2 ;; esac
         waited=0
         while group_alive "$pid" && [ "$waited" -lt $((limit * 10)) ]; do
@@ -335,7 +341,7 @@ for node in "${started[@]}"; do
     stop_group "$node" &
 done
 wait $(for node in "${started[@]}"; do [ "$node" = recorder ] || [ "$node" = simulator ] || echo "${pid_of[$node]}"; done) 2>/dev/null
-kill -s INT -- "-${pid_of[recorder]}" 2>/dev/null
+signal_group INT "${pid_of[recorder]}"
 rec_status=0
 for _ in $(seq 1 300); do group_alive "${pid_of[recorder]}" || break; sleep 0.1; done
 if group_alive "${pid_of[recorder]}"; then
