@@ -124,3 +124,25 @@ def test_peers_missing_at_start_up_is_exit_3_naming_them(start_node, peer, scena
     out = node.output
     assert "/auv/thrusters/forces has 0 of 1 publishers (controller)" in out
     assert "/auv/odometry/true has 0 of 1 readers" in out
+
+
+def test_realtime_mode_is_paced_by_the_wall_clock(start_node, peer, scenario) -> None:
+    import time
+
+    n = 60  # 0.3 s of simulated time at dt = 5 ms
+    sc = scenario(duration=n * DT_NS * 1e-9, edit=lambda d: d["simulation"].update(time_mode="realtime"))
+    node = start_node("auv_sim.nodes.simulator_node", scenario_file=sc, expected_clock_readers=0)
+    states: list[tuple[float, Odometry]] = []
+    peer.node.create_subscription(Odometry, "/auv/odometry/true", lambda m: states.append((time.monotonic(), m)),
+                                  topic_qos("odom_true", "realtime"))  # best effort in realtime (topic table)
+    cmd = peer.node.create_publisher(Float64MultiArray, "/auv/thrusters/forces", topic_qos("thruster_forces", "realtime"))
+    peer.node.create_publisher(WrenchStamped, "/auv/disturbance/wrench", topic_qos("disturbance_wrench", "realtime"))
+    wait_readers(peer, cmd)
+    cmd.publish(conv.thrusts_to_float64_multi_array(np.full(6, 1.0)))  # used from the next tick on, never awaited
+    assert wait_exit(node, peer, timeout=20.0) == 0
+    peer.spin_for(0.2)
+    stamps = [conv.header_stamp_ns(m) for _, m in states]
+    assert stamps == sorted(stamps) and len(stamps) >= 0.8 * (n + 1) and stamps[-1] == n * DT_NS
+    wall = states[-1][0] - states[0][0]
+    assert wall == pytest.approx((stamps[-1] - stamps[0]) * 1e-9, rel=0.5)  # ~1 simulated s per wall s
+    assert conv.odometry_to_state(states[-1][1])[6] > 0.0  # the surge thrust accelerated the vehicle

@@ -10,7 +10,9 @@ end (the in-process runner's rule).
 Parameters: scenario_file (required), topic_prefix ('/auv'), wait_for_recorder (false),
 startup_timeout (30.0 s), step_timeout (unused here), time_mode ('' = the scenario's),
 path_max_poses (int, 1000): poses in the path message (subsampled, first and last kept; the
-runner's bag uses 1000).
+runner's bag uses 1000), lead_steps (int, 0): lockstep only, publish sample k + lead_steps on
+/clock t_k (samples 0 .. lead_steps - 1 as soon as the gate opens), so the controller has the
+reference of a step before its measurement arrives (takes the reference off the critical path).
 
 Topics: publishes <prefix>/guidance/path (nav_msgs/Path, latched: reliable + transient local, once
 at start, header stamp t_0, pose stamps t_k) and, for every /clock message t_k, <prefix>/guidance/
@@ -109,6 +111,11 @@ class ReferenceNode:
         if mode not in ("lockstep", "realtime"):
             raise ConfigError("time_mode", f"must be 'lockstep', 'realtime' or '', got {mode!r}")
         max_poses = declare_typed(node, "path_max_poses", DEFAULT_PATH_MAX_POSES, "poses in the path message", True)
+        lead = declare_typed(node, "lead_steps", 0, "lockstep: publish sample k + lead_steps on /clock t_k", True)
+        if lead < 0:
+            raise ConfigError("lead_steps", f"must be >= 0, got {lead}")
+        self.lead = lead if mode == "lockstep" else 0
+        self._next = 0  # next sample to publish (lead > 0)
         if max_poses < 2:
             raise ConfigError("path_max_poses", f"must be >= 2, got {max_poses}")
         self.time_mode = mode
@@ -146,6 +153,17 @@ class ReferenceNode:
 
         self.sub = self.run.input(Clock, topic_name("clock"), self._on_clock, topic_qos("clock", self.time_mode),
                                   upstream=True)
+        if self.lead:
+            self._publish_through(self.lead - 1)
+
+    def _publish_through(self, last: int) -> None:
+        """Publish samples self._next .. min(last, N) (lead mode); stop after sample N."""
+        for k in range(self._next, min(last, self.timing.n_steps) + 1):
+            eta, nu = reference_sample(self.reference, k)
+            self.pub.publish(self.encoder.encode(np.concatenate((eta, nu)), self.timing.time_ns(k)))
+            self._next = k + 1
+        if self._next > self.timing.n_steps:
+            self.run.stop(EXIT_OK, f"published the last reference (k = {self.timing.n_steps}); exiting")
 
     def _on_clock(self, raw: bytes) -> None:
         try:
@@ -159,6 +177,9 @@ class ReferenceNode:
                                            f"(dt {self.timing.dt_ns} ns)", throttle_duration_sec=5.0)
             return
         self.step_clock.set(t_ns)
+        if self.lead:
+            self._publish_through(k + self.lead)
+            return
         eta, nu = reference_sample(self.reference, k)
         self.pub.publish(self.encoder.encode(np.concatenate((eta, nu)), t_ns))
         if k == self.timing.n_steps:

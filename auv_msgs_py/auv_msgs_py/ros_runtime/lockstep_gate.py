@@ -6,7 +6,8 @@ first, waits until every output has its readers (writer-side matched counts: the
 delivery certain), and only then subscribes to its inputs ("downstream first"). Readiness thus
 propagates up the graph to the simulator, which publishes step 0 only when its own gate opens.
 
-/clock is special: every use_sim_time node's TimeSource also subscribes to it (best effort), so a
+/clock is special: a use_sim_time node's TimeSource also subscribes to it (best effort; the suite's
+own nodes drop that reader, sim_clock.StepClock, but the recorder or a tool may have one), so a
 matched count alone cannot tell whether the nodes that step on /clock (reference, disturbance,
 recorder: reliable readers) are there. ``ClockReaders`` requires that many RELIABLE /clock readers
 in the ROS graph and that the writer has matched at least every /clock reader the graph lists.

@@ -9,7 +9,9 @@ the same step; an empty list publishes zeros. The current kinds draw no random n
 kind would take its seed from simulation.seed like the noise models).
 
 Parameters: scenario_file (required), topic_prefix ('/auv'), wait_for_recorder (false),
-startup_timeout (30.0 s), step_timeout (unused here), time_mode ('' = the scenario's).
+startup_timeout (30.0 s), step_timeout (unused here), time_mode ('' = the scenario's),
+lead_steps (int, 0): lockstep only, publish the wrench of step k + lead_steps on /clock t_k
+(steps 0 .. lead_steps - 1 as soon as the gate opens), so it is there before the simulator needs it.
 
 Topics: subscribes /clock (reliable; one message per simulator step); publishes
 <prefix>/disturbance/wrench (geometry_msgs/WrenchStamped, frame base_link_frd, stamp = the clock
@@ -70,6 +72,12 @@ class DisturbanceNode:
         self.disturbance = scenario.disturbance_model()
         self.dt_ns = sim.dt_ns
         self.n_steps = sim.n_steps
+        lead = declare_typed(node, "lead_steps", 0, "lockstep: publish the wrench of step k + lead_steps on /clock t_k",
+                             True)
+        if lead < 0:
+            raise ConfigError("lead_steps", f"must be >= 0, got {lead}")
+        self.lead = lead if mode == "lockstep" else 0
+        self._next = 0
         self.encoder = WrenchStampedEncoder(topic_spec("disturbance_wrench").frame_id or "")
         self.pub = self.run.output(WrenchStamped, topic_name("disturbance_wrench", common.topic_prefix),
                                    topic_qos("disturbance_wrench", mode))
@@ -94,6 +102,16 @@ class DisturbanceNode:
 
         self.sub = self.run.input(Clock, topic_name("clock"), self._on_clock, topic_qos("clock", self.time_mode),
                                   upstream=True)
+        if self.lead:
+            self._publish_through(self.lead - 1)
+
+    def _publish_through(self, last: int) -> None:
+        """Publish the wrenches of steps self._next .. min(last, N) (lead mode); stop after step N."""
+        for k in range(self._next, min(last, self.n_steps) + 1):
+            self.pub.publish(self.encoder.encode(external_wrench(self.disturbance, k, self.dt_ns), k * self.dt_ns))
+            self._next = k + 1
+        if self._next > self.n_steps:
+            self.run.stop(EXIT_OK, f"published the last wrench (k = {self.n_steps}); exiting")
 
     def _on_clock(self, raw: bytes) -> None:
         try:
@@ -107,6 +125,9 @@ class DisturbanceNode:
                                            throttle_duration_sec=5.0)
             return
         self.step_clock.set(t_ns)
+        if self.lead:
+            self._publish_through(k + self.lead)
+            return
         self.pub.publish(self.encoder.encode(external_wrench(self.disturbance, k, self.dt_ns), t_ns))
         if k == self.n_steps:
             self.run.stop(EXIT_OK, f"published the last wrench (k = {k}); exiting")
