@@ -114,6 +114,7 @@ class ControllerNode(LifecycleNode):
         self.step_clock = StepClock(node)
         self.run = Participant(node)
         self.common = common = declare_common(node)
+        self.run.patience = common.step_timeout
         path = common.scenario_file
         data = load_scenario(path)
         self.vehicle_params = read_section(data, "vehicle", path, build_vehicle)
@@ -294,10 +295,10 @@ class ControllerNode(LifecycleNode):
         for sub in self.inputs:
             node.destroy_subscription(sub)
         self.inputs.clear()
-        for pub in [*self._pubs.values(), *getattr(self, "_cmd_pubs", [])]:
-            node.destroy_publisher(pub)
-            if pub in self.run.outputs:
-                self.run.outputs.remove(pub)
+        for out in [*self._pubs.values(), *getattr(self, "_cmd_pubs", [])]:
+            node.destroy_publisher(out.publisher)
+            if out.publisher in self.run.outputs:
+                self.run.outputs.remove(out.publisher)
         self._pubs = {}
         self._cmd_pubs = []
         self._gate_opened = False

@@ -103,6 +103,7 @@ class ReferenceNode:
         self.step_clock = StepClock(node)
         self.run = Participant(node)
         self.common = common = declare_common(node)
+        self.run.patience = common.step_timeout
         data = load_scenario(common.scenario_file)
         timing = read_section(data, "simulation", common.scenario_file, step_timing)
         dt = timing.dt_ns * 1e-9

@@ -11,7 +11,7 @@ import time
 from typing import Any, Callable, Sequence
 
 from .lockstep_gate import Requirement, StartupGate
-from .node_main import EXIT_LOCKSTEP_TIMEOUT, EXIT_OK
+from .node_main import EXIT_LOCKSTEP_TIMEOUT, EXIT_OK, NodeExit
 
 #: s to wait at exit for reliable readers to acknowledge what was published.
 FLUSH_TIMEOUT_S = 2.0
@@ -19,11 +19,49 @@ FLUSH_TIMEOUT_S = 2.0
 UPSTREAM_GRACE_S = 1.0
 
 
+class BackpressureOutput:
+    """A publisher whose ``publish`` waits while a keep-all reader's queue is full (instead of failing).
+
+    With KEEP_ALL, Fast DDS blocks a write ~0.1 s when a reliable reader has not taken 5 000 samples
+    and then fails it ("cannot publish data"); a lockstep stream must neither lose that sample nor
+    crash, so the write is retried until ``patience`` seconds have passed, then the node stops with
+    exit code 3 naming the topic. Other attributes are the wrapped publisher's.
+    """
+
+    __slots__ = ("publisher", "patience")
+
+    def __init__(self, publisher: Any, patience: float) -> None:
+        self.publisher = publisher
+        self.patience = patience
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self.publisher, name)
+
+    def publish(self, data: Any) -> None:
+        from rclpy._rclpy_pybind11 import RCLError
+
+        try:
+            self.publisher.publish(data)
+            return
+        except RCLError:
+            pass
+        deadline = time.monotonic() + self.patience
+        while time.monotonic() < deadline:
+            try:
+                self.publisher.publish(data)
+                return
+            except RCLError:
+                continue  # each attempt already waited ~0.1 s inside DDS
+        raise NodeExit(EXIT_LOCKSTEP_TIMEOUT, f"{self.publisher.topic_name}: a reader has taken nothing for "
+                                              f"{self.patience:g} s (its queue is full); stopping")
+
+
 class Participant:
     """Exit code, outputs to flush, start-up gate and upstream watch of one node."""
 
-    def __init__(self, node: Any) -> None:
+    def __init__(self, node: Any, patience: float = 10.0) -> None:
         self.node = node
+        self.patience = patience
         self.exit_code: int | None = None
         self.outputs: list[Any] = []
         self.gate: StartupGate | None = None
@@ -54,8 +92,9 @@ class Participant:
                 pass
 
     # ------------------------------------------------------------------ outputs
-    def output(self, msg_type: Any, topic: str, qos: Any, lifecycle: bool = False) -> Any:
-        """A publisher without default event handlers, flushed at exit (lifecycle: a LifecyclePublisher)."""
+    def output(self, msg_type: Any, topic: str, qos: Any, lifecycle: bool = False) -> BackpressureOutput:
+        """A publisher without default event handlers, flushed at exit, waiting out full reader queues
+        for ``patience`` s (lifecycle: a LifecyclePublisher)."""
         from .qos_profiles import quiet_publisher_events
 
         if lifecycle:
@@ -63,7 +102,7 @@ class Participant:
         else:
             pub = self.node.create_publisher(msg_type, topic, qos, event_callbacks=quiet_publisher_events())
         self.outputs.append(pub)
-        return pub
+        return BackpressureOutput(pub, self.patience)
 
     def input(self, msg_type: Any, topic: str, callback: Callable[[Any], None], qos: Any, raw: bool = True,
               upstream: bool = False) -> Any:

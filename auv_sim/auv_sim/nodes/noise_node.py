@@ -71,6 +71,7 @@ class NoiseNode:
         self.step_clock = StepClock(node)
         self.run = Participant(node)
         self.common = common = declare_common(node)
+        self.run.patience = common.step_timeout
         scenario = read_sim_scenario(common.scenario_file)
         sim = scenario.simulation
         mode = declare_typed(node, "time_mode", "", "lockstep | realtime ('' = the scenario's)", True) or sim.time_mode

@@ -94,6 +94,7 @@ class SimulatorNode:
     def _setup(self, node: Any) -> None:
         self.run = Participant(node)
         common = declare_common(node)
+        self.run.patience = common.step_timeout
         self.common = common
         scenario = read_sim_scenario(common.scenario_file)
         sim = scenario.simulation
