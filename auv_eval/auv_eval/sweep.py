@@ -317,7 +317,7 @@ class SweepProgress:
         done_runs = sum(self.sizes[t] for t, f in self.fraction.items() if f >= 1.0)
         work = sum(self.sizes[t] * f for t, f in self.fraction.items()) / self.total if self.total else 1.0
         elapsed = now - self.start
-        eta = elapsed * (1.0 - work) / work if work > 0 else math.nan
+        eta = elapsed * (1.0 - work) / work if work >= 0.005 else math.nan  # too early to extrapolate below 0.5 %
         eta_s = f"ETA {eta:.0f} s" if math.isfinite(eta) else "ETA ?"
         print(f"sweep: {done_runs}/{self.total} runs done ({100 * work:.1f} % of steps), {elapsed:.1f} s elapsed, "
               f"{eta_s}", file=self.stream, flush=True)

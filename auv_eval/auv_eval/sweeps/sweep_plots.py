@@ -111,6 +111,37 @@ def _stability_figure(outcome: "SweepOutcome", axis: str, path: Path) -> Path:
     return path
 
 
+def stability_overview(documents: Sequence[tuple[str, dict[str, Any]]], path: Path) -> Path:
+    """One figure, one panel per (title, sweep.json document) with one swept axis: the lost fraction of
+    each controller vs level, the 50 % line and each limit (for a summary of several sweeps)."""
+    plt = _pyplot()
+    fig, axs = plt.subplots(1, len(documents), figsize=(4.2 * len(documents), 3.4), squeeze=False)
+    for ax, (title, doc) in zip(axs[0], documents):
+        spec = doc["sweep"]
+        axis = "disturbance_amplitude" if spec["disturbance_amplitudes"] else "noise_level"
+        for ctl in spec["controllers"]:
+            cells = sorted((c for c in doc["cells"] if c["controller"] == ctl), key=lambda c: c[axis])
+            n = max(c["n_runs"] for c in cells)
+            ax.plot([c[axis] for c in cells], [c["lost_fraction"] for c in cells], marker="o", ms=3,
+                    color=COLORS.get(ctl), label=f"{ctl.upper()} ({n} run{'s' if n > 1 else ''}/point)")
+        for lim in doc["stability_limits"]:
+            if lim["limit"] is not None and lim["below"] is not None:
+                ax.axvline(lim["limit"], color=COLORS.get(lim["controller"]), ls=":", lw=1)
+        ax.axhline(LOST_FRACTION_LIMIT, color="k", ls="--", lw=0.8)
+        ax.set_ylim(-0.03, 1.03)
+        ax.set_xlabel(AXIS_TITLES[axis])
+        ax.set_ylabel("fraction lost or diverged")
+        ax.set_title(title, fontsize=9)
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7, loc="center right")
+    fig.suptitle(f"lost = diverged or position RMS > {documents[0][1]['sweep']['lost_position_rms']:g} m; "
+                 "dashed: 50 %; dotted: stability limits", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
 def write_plots(outcome: "SweepOutcome", out: Path) -> list[Path]:
     """rms_vs_<axis>.png, max_abs_vs_<axis>.png and stability_<axis>.png for each swept axis."""
     spec = outcome.spec
@@ -126,4 +157,4 @@ def write_plots(outcome: "SweepOutcome", out: Path) -> list[Path]:
     return paths
 
 
-__all__ = ["write_plots"]
+__all__ = ["stability_overview", "write_plots"]

@@ -14,7 +14,6 @@ from .statistics import DEFAULT_LOST_POSITION_RMS_M, LOST_FRACTION_LIMIT, metric
 if TYPE_CHECKING:
     from ..sweep import SweepOutcome
 
-AXIS_TITLES = {"disturbance_amplitude": "wave-pulse amplitude (N, N m)", "noise_level": "noise level"}
 STAT_KEYS = ("mean", "std", "min", "max", "n")
 
 
