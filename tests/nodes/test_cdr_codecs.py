@@ -124,3 +124,22 @@ def test_clock_and_float64() -> None:
         assert cc.decode_clock_ns(bytes(serialize_message(conv.ns_to_clock(t)))) == t
     assert deserialize_message(cc.encode_float64(-1.75), Float64).data == -1.75
     assert cc.decode_float64(bytes(serialize_message(conv.thrust_to_float64(0.3)))) == 0.3
+
+
+def test_wire_state_is_what_a_node_decodes() -> None:
+    """ros_runtime.wire_state reproduces the nodes' decode (+ angle continuity) bit for bit without ROS,
+    so an in-process run can apply the same round trip."""
+    from auv_msgs_py.ros_runtime.angle_continuity import AngleContinuity
+    from auv_msgs_py.ros_runtime.wire_state import wire_reference, wire_state
+
+    enc = cc.OdometryEncoder("odom_ned", "base_link_frd")
+    node_side, pure_side = AngleContinuity([0.0, 0.0, math.pi]), AngleContinuity([0.0, 0.0, math.pi])
+    x = np.array([2.5, -2.5, 0, 0, 0, math.pi, 0, 0, 0, 0, 0, 0])
+    for k in range(300):  # yaw turning past pi (wrapped on the wire) with some roll and pitch
+        x = x + np.concatenate([RNG.normal(scale=0.01, size=3), [0.001, -0.002, 0.02], RNG.normal(size=6)])
+        decoded = np.array(node_side.apply(cc.decode_odometry(enc.encode(x, k)).state_list()))
+        assert np.array_equal(decoded, wire_state(x, pure_side))
+        assert abs(decoded[5] - x[5]) < 1e-12  # continued, not wrapped
+        eta = RNG.normal(size=6)
+        assert np.array_equal(cc.decode_odometry(enc.encode(np.concatenate([eta, np.zeros(6)]), k)).state()[:6],
+                              wire_reference(eta))
