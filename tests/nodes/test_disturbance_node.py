@@ -19,7 +19,7 @@ DT_NS = 5_000_000
 def test_wave_pulse_schedule_and_exit_after_step_n(start_node, peer, scenario) -> None:
     n = 4100  # duration 20.5 s
     node = start_node("auv_sim.nodes.disturbance_node",
-                      scenario_file=scenario(name="paper_disturbance", duration=n * DT_NS * 1e-9))
+                      scenario_file=scenario(name="paper_disturbance", duration=n * DT_NS * 1e-9), lead_steps=0)
     got: list[WrenchStamped] = []
     peer.node.create_subscription(WrenchStamped, "/auv/disturbance/wrench", got.append, lockstep_qos())
     clock = peer.node.create_publisher(Clock, "/clock", topic_qos("clock", "lockstep"))
@@ -38,3 +38,19 @@ def test_wave_pulse_schedule_and_exit_after_step_n(start_node, peer, scenario) -
         assert conv.wrench_stamped_to_wrench(msg).tolist() == pytest.approx([expected] * 6, abs=1e-12)
     assert not conv.wrench_stamped_to_wrench(got[2]).any()  # exactly t_on: still off (strict)
     assert conv.wrench_stamped_to_wrench(got[3])[0] == pytest.approx(0.4 * math.cos(omega2 * 11.205), abs=1e-12)
+
+
+def test_lead_publishes_the_next_step_ahead(start_node, peer, scenario) -> None:
+    n = 5
+    node = start_node("auv_sim.nodes.disturbance_node",
+                      scenario_file=scenario(name="paper_disturbance", duration=n * DT_NS * 1e-9), lead_steps=1)
+    got: list[WrenchStamped] = []
+    peer.node.create_subscription(WrenchStamped, "/auv/disturbance/wrench", got.append, lockstep_qos())
+    clock = peer.node.create_publisher(Clock, "/clock", topic_qos("clock", "lockstep"))
+    wait_readers(peer, clock)
+    peer.spin_until(lambda: len(got) == 1, 10.0, "the wrench of step 0 before any /clock")
+    for k in range(n):
+        clock.publish(conv.ns_to_clock(k * DT_NS))
+        peer.spin_until(lambda: len(got) == k + 2, 10.0, f"the wrench of step {k + 1}")
+    assert [conv.header_stamp_ns(m) for m in got] == [k * DT_NS for k in range(n + 1)]
+    assert wait_exit(node, peer) == 0  # step N published at /clock t_(N-1)

@@ -19,24 +19,31 @@ MODULE = "auv_guidance.nodes.reference_node"
 DT_NS = 5_000_000
 
 
-def _drive(start_node, peer, scenario_file, n: int) -> tuple[list[Odometry], int]:
-    node = start_node(MODULE, scenario_file=scenario_file)
+def _expected_count(k: int, n: int, lead: int) -> int:
+    """References received after /clock t_k: samples 0 .. k + lead (at most N)."""
+    return min(k + lead, n) + 1
+
+
+def _drive(start_node, peer, scenario_file, n: int, lead: int = 1) -> tuple[list[Odometry], int]:
+    node = start_node(MODULE, scenario_file=scenario_file, lead_steps=lead)
     refs: list[Odometry] = []
     sub = peer.node.create_subscription(Odometry, "/auv/guidance/reference", refs.append, lockstep_qos())
     clock = peer.node.create_publisher(Clock, "/clock", topic_qos("clock", "lockstep"))
     wait_readers(peer, clock)  # the node subscribes to /clock once its reference has a reader
-    for k in range(n + 1):
+    peer.spin_until(lambda: len(refs) == lead, 10.0, f"the {lead} samples published ahead")
+    for k in range(n + 1 - lead):
         clock.publish(conv.ns_to_clock(k * DT_NS))
-        peer.spin_until(lambda: len(refs) == k + 1, 10.0, f"reference {k}")  # one reference per clock step
+        peer.spin_until(lambda: len(refs) == _expected_count(k, n, lead), 10.0, f"reference {k + lead}")
     code = wait_exit(node, peer)
     peer.node.destroy_subscription(sub)
     return refs, code
 
 
-def test_spiral_reference_per_clock_and_latched_path(start_node, peer, scenario) -> None:
+@pytest.mark.parametrize("lead", [0, 1])
+def test_spiral_reference_per_clock_and_latched_path(start_node, peer, scenario, lead: int) -> None:
     n = 12
     path_file = scenario(name="paper_ideal", duration=n * DT_NS * 1e-9)
-    node = start_node(MODULE, scenario_file=path_file)
+    node = start_node(MODULE, scenario_file=path_file, lead_steps=lead)
     refs: list[Odometry] = []
     sub = peer.node.create_subscription(Odometry, "/auv/guidance/reference", refs.append, lockstep_qos())
     clock = peer.node.create_publisher(Clock, "/clock", topic_qos("clock", "lockstep"))
@@ -54,9 +61,11 @@ def test_spiral_reference_per_clock_and_latched_path(start_node, peer, scenario)
     assert np.allclose(eta[0], reference.eta[0], atol=1e-12) and np.allclose(eta[-1], reference.eta[-1], atol=1e-12)
     # 10 m deep at the chord speed 0.12246 m/s; at the authors' rounded 0.122 m/s it gets 0.122 / 0.12246 of it
     assert eta[-1][2] == pytest.approx(10.0 * 0.122 / 0.12246, abs=2e-3)
-    for k in range(n + 1):
+    peer.spin_until(lambda: len(refs) == lead, 10.0, "the samples published ahead")
+    for k in range(n + 1 - lead):
         clock.publish(conv.ns_to_clock(k * DT_NS))
-        peer.spin_until(lambda: len(refs) == k + 1, 10.0, f"reference {k}")
+        peer.spin_until(lambda: len(refs) == _expected_count(k, n, lead), 10.0, f"reference {k + lead}")
+        assert conv.header_stamp_ns(refs[-1]) == (k + lead) * DT_NS  # clock t_k answered with sample k + lead
     for k, msg in enumerate(refs):
         assert conv.header_stamp_ns(msg) == k * DT_NS
         eta_k, nu_k = conv.odometry_to_reference(msg)
@@ -64,7 +73,7 @@ def test_spiral_reference_per_clock_and_latched_path(start_node, peer, scenario)
         assert np.array_equal(nu_k[:3], reference.nu[k][:3])  # feed-forward velocities in the twist
     assert refs[0].pose.pose.position.x == pytest.approx(2.5, abs=1e-9)  # spiral start (2.5, -2.5, 0)
     assert refs[0].pose.pose.position.y == pytest.approx(-2.5, abs=1e-9)
-    assert wait_exit(node, peer) == 0  # after reference N
+    assert wait_exit(node, peer) == 0  # after reference N (one clock earlier with lead 1)
     peer.node.destroy_subscription(sub)
 
 
@@ -75,7 +84,7 @@ def test_regulation_holds_the_last_sample_after_the_end(start_node, peer, scenar
                            "eta2": {"position": [1.2, -1.2, 2.0], "attitude_deg": [0.0, 0.0, 180.0]},
                            "eta3": {"position": [0.6, 0.8, 3.0], "attitude_deg": [0.0, 0.0, 110.0]}}
 
-    refs, code = _drive(start_node, peer, scenario(duration=0.04, edit=short_regulation), n=8)
+    refs, code = _drive(start_node, peer, scenario(duration=0.04, edit=short_regulation), n=8, lead=0)
     assert code == 0
     last = conv.odometry_to_reference(refs[3])[0]  # tf = 0.015 s: samples k = 0 .. 3
     assert last[:3].tolist() == [0.6, 0.8, 3.0] and last[5] == pytest.approx(math.radians(110.0), abs=1e-12)

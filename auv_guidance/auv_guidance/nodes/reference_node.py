@@ -10,14 +10,17 @@ end (the in-process runner's rule).
 Parameters: scenario_file (required), topic_prefix ('/auv'), wait_for_recorder (false),
 startup_timeout (30.0 s), step_timeout (unused here), time_mode ('' = the scenario's),
 path_max_poses (int, 1000): poses in the path message (subsampled, first and last kept; the
-runner's bag uses 1000), lead_steps (int, 0): lockstep only, publish sample k + lead_steps on
+runner's bag uses 1000), lead_steps (int, 1): lockstep only, publish sample k + lead_steps on
 /clock t_k (samples 0 .. lead_steps - 1 as soon as the gate opens), so the controller has the
-reference of a step before its measurement arrives (takes the reference off the critical path).
+reference of a step before its measurement arrives (takes the reference off the critical path;
+measured here: ~+30 % lockstep steps/s of the five-node graph); 0 answers each /clock t_k with
+sample k.
 
 Topics: publishes <prefix>/guidance/path (nav_msgs/Path, latched: reliable + transient local, once
 at start, header stamp t_0, pose stamps t_k) and, for every /clock message t_k, <prefix>/guidance/
 reference (nav_msgs/Odometry stamped t_k, odom_ned -> base_link_frd: pose = eta_ref, twist = the
-feed-forward body velocities nu_ref); subscribes /clock (reliable).
+feed-forward body velocities nu_ref; with lead_steps L the sample k + L, see above); subscribes
+/clock (reliable).
 
 Lockstep: subscribes to /clock only once the reference topic has its readers (controller
 [+ recorder]); ends by itself (exit 0) after publishing step N (N = simulation.duration / dt), or
@@ -112,7 +115,7 @@ class ReferenceNode:
         if mode not in ("lockstep", "realtime"):
             raise ConfigError("time_mode", f"must be 'lockstep', 'realtime' or '', got {mode!r}")
         max_poses = declare_typed(node, "path_max_poses", DEFAULT_PATH_MAX_POSES, "poses in the path message", True)
-        lead = declare_typed(node, "lead_steps", 0, "lockstep: publish sample k + lead_steps on /clock t_k", True)
+        lead = declare_typed(node, "lead_steps", 1, "lockstep: publish sample k + lead_steps on /clock t_k", True)
         if lead < 0:
             raise ConfigError("lead_steps", f"must be >= 0, got {lead}")
         self.lead = lead if mode == "lockstep" else 0

@@ -10,8 +10,9 @@ kind would take its seed from simulation.seed like the noise models).
 
 Parameters: scenario_file (required), topic_prefix ('/auv'), wait_for_recorder (false),
 startup_timeout (30.0 s), step_timeout (unused here), time_mode ('' = the scenario's),
-lead_steps (int, 0): lockstep only, publish the wrench of step k + lead_steps on /clock t_k
-(steps 0 .. lead_steps - 1 as soon as the gate opens), so it is there before the simulator needs it.
+lead_steps (int, 1): lockstep only, publish the wrench of step k + lead_steps on /clock t_k
+(steps 0 .. lead_steps - 1 as soon as the gate opens), so it is there before the simulator needs it;
+0 answers each /clock t_k with the wrench of step k.
 
 Topics: subscribes /clock (reliable; one message per simulator step); publishes
 <prefix>/disturbance/wrench (geometry_msgs/WrenchStamped, frame base_link_frd, stamp = the clock
@@ -73,7 +74,7 @@ class DisturbanceNode:
         self.disturbance = scenario.disturbance_model()
         self.dt_ns = sim.dt_ns
         self.n_steps = sim.n_steps
-        lead = declare_typed(node, "lead_steps", 0, "lockstep: publish the wrench of step k + lead_steps on /clock t_k",
+        lead = declare_typed(node, "lead_steps", 1, "lockstep: publish the wrench of step k + lead_steps on /clock t_k",
                              True)
         if lead < 0:
             raise ConfigError("lead_steps", f"must be >= 0, got {lead}")
