@@ -111,31 +111,46 @@ def _stability_figure(outcome: "SweepOutcome", axis: str, path: Path) -> Path:
     return path
 
 
+MARKERS = {"lqr": ("s", "-", 6), "mrac": ("o", "--", 4), "mrafc": ("^", "-", 4)}
+
+
 def stability_overview(documents: Sequence[tuple[str, dict[str, Any]]], path: Path) -> Path:
-    """One figure, one panel per (title, sweep.json document) with one swept axis: the lost fraction of
-    each controller vs level, the 50 % line and each limit (for a summary of several sweeps)."""
+    """One column per (title, sweep.json document) with one swept axis: top, each controller's lost
+    fraction vs level with the 50 % line and the limits; bottom, its position RMS (mean, min-max band)
+    with the lost threshold. For a summary of several sweeps."""
     plt = _pyplot()
-    fig, axs = plt.subplots(1, len(documents), figsize=(4.2 * len(documents), 3.4), squeeze=False)
-    for ax, (title, doc) in zip(axs[0], documents):
+    fig, axs = plt.subplots(2, len(documents), figsize=(4.4 * len(documents), 6.2), squeeze=False, sharex="col")
+    for col, (title, doc) in enumerate(documents):
         spec = doc["sweep"]
         axis = "disturbance_amplitude" if spec["disturbance_amplitudes"] else "noise_level"
+        top, bottom = axs[0, col], axs[1, col]
         for ctl in spec["controllers"]:
             cells = sorted((c for c in doc["cells"] if c["controller"] == ctl), key=lambda c: c[axis])
             n = max(c["n_runs"] for c in cells)
-            ax.plot([c[axis] for c in cells], [c["lost_fraction"] for c in cells], marker="o", ms=3,
-                    color=COLORS.get(ctl), label=f"{ctl.upper()} ({n} run{'s' if n > 1 else ''}/point)")
+            x = [c[axis] for c in cells]
+            marker, ls, ms = MARKERS.get(ctl, ("o", "-", 4))
+            kw = dict(marker=marker, ls=ls, ms=ms, color=COLORS.get(ctl), mfc="none" if ctl == "lqr" else None)
+            top.plot(x, [c["lost_fraction"] for c in cells], label=f"{ctl.upper()} ({n} run{'s' if n > 1 else ''}/point)", **kw)
+            pr = [c["metrics"]["position_rms"] for c in cells]
+            bottom.plot(x, [p["mean"] for p in pr], **kw)
+            bottom.fill_between(x, [p["min"] for p in pr], [p["max"] for p in pr], color=COLORS.get(ctl), alpha=0.2, lw=0)
         for lim in doc["stability_limits"]:
             if lim["limit"] is not None and lim["below"] is not None:
-                ax.axvline(lim["limit"], color=COLORS.get(lim["controller"]), ls=":", lw=1)
-        ax.axhline(LOST_FRACTION_LIMIT, color="k", ls="--", lw=0.8)
-        ax.set_ylim(-0.03, 1.03)
-        ax.set_xlabel(AXIS_TITLES[axis])
-        ax.set_ylabel("fraction lost or diverged")
-        ax.set_title(title, fontsize=9)
-        ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=7, loc="center right")
-    fig.suptitle(f"lost = diverged or position RMS > {documents[0][1]['sweep']['lost_position_rms']:g} m; "
-                 "dashed: 50 %; dotted: stability limits", fontsize=9)
+                for ax in (top, bottom):
+                    ax.axvline(lim["limit"], color=COLORS.get(lim["controller"]), ls=":", lw=1)
+        top.axhline(LOST_FRACTION_LIMIT, color="k", ls="--", lw=0.8)
+        bottom.axhline(spec["lost_position_rms"], color="k", ls="--", lw=0.8)
+        top.set_ylim(-0.03, 1.03)
+        top.set_ylabel("fraction lost or diverged")
+        top.set_title(title, fontsize=9)
+        top.legend(fontsize=7, loc="center right")
+        bottom.set_yscale("log")
+        bottom.set_ylabel("position RMS (m): mean, min-max")
+        bottom.set_xlabel(AXIS_TITLES[axis])
+        for ax in (top, bottom):
+            ax.grid(True, which="both", alpha=0.3)
+    fig.suptitle(f"lost = diverged or position RMS > {documents[0][1]['sweep']['lost_position_rms']:g} m (dashed); "
+                 "limit: first level with more than 50 % lost (dotted)", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)
