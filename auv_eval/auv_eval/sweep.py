@@ -269,6 +269,7 @@ def run_task(spec: SweepSpec, task: SweepTask, report: Callable[[int, float], No
         path = "batched"
     return {"task": task.index, "path": path, "wall_time_s": time.perf_counter() - started,
             "rclpy_imported": "rclpy" in sys.modules,
+            "thread_env": {k: os.environ.get(k) for k in THREAD_VARIABLES[:3]},
             "runs": [{"seed": s, "metrics": m} for s, m in zip(task.seeds, metrics)]}
 
 
@@ -445,7 +446,8 @@ def run_sweep(spec: SweepSpec, out_dir: str | os.PathLike[str] | None = None, jo
               "plan_s": t_plan, "run_s": t_run, "wall_s": time.perf_counter() - t0,
               "batched_tasks": sum(1 for r in task_results if r["path"] == "batched"),
               "task_wall_time_s": sum(r["wall_time_s"] for r in task_results),
-              "rclpy_imported_in_workers": any(r["rclpy_imported"] for r in task_results)}
+              "rclpy_imported_in_workers": any(r["rclpy_imported"] for r in task_results),
+              "workers_single_threaded": jobs > 1 and all(set(r["thread_env"].values()) == {"1"} for r in task_results)}
     outcome = SweepOutcome(spec, plan, runs, cells, limits, timing)
     if out_dir is not None:
         from .sweeps.sweep_report import write_reports

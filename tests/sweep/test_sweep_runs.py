@@ -24,7 +24,7 @@ def test_jobs_1_and_jobs_2_give_identical_numbers(tmp_path: Path) -> None:
     one = run_sweep(spec, None, jobs=1, progress=False)
     two = run_sweep(spec, None, jobs=2, progress=False)
     assert one.timing["batched_tasks"] > 0 and two.timing["jobs"] == 2
-    assert not two.timing["rclpy_imported_in_workers"]
+    assert not two.timing["rclpy_imported_in_workers"] and two.timing["workers_single_threaded"]
     assert _by_key(one) == _by_key(two)  # exact: every float of every run
     assert one.cells == two.cells
     # Another seed list: seed 2's runs do not depend on which seeds share its ensemble.
