@@ -13,11 +13,13 @@
    first and last /clock over the simulator's publish times of those two messages (DDS source
    timestamps, kept by the recorder in bag_counts.json), so start-up and shutdown are excluded.
    Ratio = steps/s / ring laps/s (target >= 0.70); real-time factor = simulated s / wall s.
+   Also the five compute nodes alone (started directly, no recorder), timed by a best-effort
+   /clock listener, to show what the recorder costs.
 3. Realtime: the same graph with ``simulation.time_mode: realtime``; the bench subscribes to the
    controller's command (thruster_manager/input_stamped) and compares the controller's publish
-   times (DDS source timestamps) with the commands' stamps: jitter = |(w_k - w_0) - (t_k - t_0)|
-   after removing the median offset, and the period error |dw - dt| between consecutive commands;
-   p50 / p99 (target p99 <= 2 ms).
+   times w_k (DDS source timestamps) with the commands' stamps t_k: control-period jitter =
+   |(w_k - w_{k-1}) - (t_k - t_{k-1})| over consecutive commands, p50 / p99 (target p99 <= 2 ms);
+   also the drift |(w_k - w_0) - (t_k - t_0)| (median removed) of the time base.
 
 Both processes groups run in a private ROS_DOMAIN_ID with ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST.
 """
@@ -42,9 +44,14 @@ RING_TOPICS = ("/bench/ring/odom_true", "/bench/ring/odom_measured", "/bench/rin
 RING_TYPES = ("nav_msgs/msg/Odometry", "nav_msgs/msg/Odometry", "std_msgs/msg/Float64MultiArray")
 
 
+FASTDDS_PROFILE = REPO / "scripts" / "fastdds_profile.xml"
+
+
 def child_env(domain_id: int) -> dict[str, str]:
+    """Private domain, and the suite's Fast DDS profile for the ring as well as the graph."""
     env = {k: v for k, v in os.environ.items() if k != "_ROS_WHEELS_BOOTSTRAP_COMPLETE"}
-    env.update(ROS_DOMAIN_ID=str(domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    env.update(ROS_DOMAIN_ID=str(domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
+               FASTRTPS_DEFAULT_PROFILES_FILE=str(FASTDDS_PROFILE))
     return env
 
 
@@ -75,7 +82,7 @@ def ring_member(index: int, seconds: float, warmup: float) -> None:
     pub = node.create_publisher(import_message_class(out_type), out_topic, qos)
     sub = node.create_subscription(import_message_class(in_type), in_topic, lambda _m: None, qos, raw=True)
     payload = _payload(out_type)
-    deadline = time.monotonic() + 30
+    deadline = time.monotonic() + 20
     while (pub.get_subscription_count() < 1 or sub.get_publisher_count() < 1) and time.monotonic() < deadline:
         time.sleep(0.01)
     ws = _rclpy.WaitSet(1, 0, 0, 0, 0, 0, node.context.handle)
@@ -126,7 +133,18 @@ def ring_member(index: int, seconds: float, warmup: float) -> None:
     rclpy.shutdown()
 
 
-def run_ring(seconds: float, warmup: float = 1.0) -> dict[str, Any]:
+def run_ring(seconds: float, warmup: float = 1.0, attempts: int = 2) -> dict[str, Any]:
+    """Laps per second of the ring (a second attempt if the first one's peers did not match)."""
+    for attempt in range(attempts):
+        try:
+            return _run_ring_once(seconds, warmup)
+        except RuntimeError:
+            if attempt == attempts - 1:
+                raise
+    raise AssertionError("unreachable")
+
+
+def _run_ring_once(seconds: float, warmup: float) -> dict[str, Any]:
     domain = random.randint(1, 101)
     procs = [subprocess.Popen([sys.executable, __file__, "--ring-member", str(i), "--ring-seconds", str(seconds)],
                               env=child_env(domain), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -162,9 +180,12 @@ def resolve_scenario(scenario: str, controller: str, duration: float, out: Path,
     return path
 
 
-def launch(scenario_file: Path, controller: str, out: Path, domain: int, timeout: int) -> subprocess.CompletedProcess:
+def launch(scenario_file: Path, controller: str, duration: float, out: Path, domain: int,
+           timeout: int) -> subprocess.CompletedProcess:
+    # --duration again: launch_suite.sh resolves the file once more, and the profile sets a duration
     return subprocess.run(["bash", str(LAUNCH), "--scenario", str(scenario_file), "--controller", controller,
-                           "--out", str(out), "--domain-id", str(domain), "--timeout", str(timeout)],
+                           "--duration", str(duration), "--out", str(out), "--domain-id", str(domain),
+                           "--timeout", str(timeout)],
                           env=child_env(domain), capture_output=True, text=True, timeout=timeout + 120)
 
 
@@ -172,7 +193,7 @@ def graph_lockstep(scenario: str, controller: str, duration: float, work: Path) 
     sc = resolve_scenario(scenario, controller, duration, work, realtime=False)
     out = work / "lockstep"
     started = time.perf_counter()
-    proc = launch(sc, controller, out, random.randint(1, 101), timeout=int(60 + duration * 20))
+    proc = launch(sc, controller, duration, out, random.randint(1, 101), timeout=int(60 + duration * 20))
     wall_total = time.perf_counter() - started
     if proc.returncode != 0:
         raise RuntimeError(f"launch_suite.sh failed ({proc.returncode}):\n{proc.stderr[-3000:]}")
@@ -185,6 +206,83 @@ def graph_lockstep(scenario: str, controller: str, duration: float, work: Path) 
             "wall_total_s": wall_total, "messages": counts["total_received"]}
 
 
+NODES = (("disturbance_node", ["-p", "use_sim_time:=true"]), ("noise_node", ["-p", "use_sim_time:=true"]),
+         ("reference_node", ["-p", "use_sim_time:=true"]), ("controller_node", ["-p", "use_sim_time:=true", "-p",
+                                                                            "autostart:=true"]),
+         ("simulator_node", []))
+
+
+def nodes_only_lockstep(scenario: str, controller: str, duration: float, work: Path) -> dict[str, Any]:
+    """The five compute nodes started directly, no recorder; speed from a best-effort /clock listener."""
+    sc = resolve_scenario(scenario, controller, duration, work, realtime=False)
+    domain = random.randint(1, 101)
+    env = child_env(domain)
+    bin_dir = Path(sys.executable).parent
+    listener = subprocess.Popen([sys.executable, __file__, "--listen-clock", str(duration * 20 + 60)], env=env,
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    procs = [subprocess.Popen([str(bin_dir / exe), "--ros-args", "-p", f"scenario_file:={sc}"] + args
+                              + (["-p", f"controller:={controller}"] if exe == "controller_node" else []),
+                              env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+             for exe, args in NODES]
+    try:
+        procs[-1].wait(timeout=duration * 20 + 60)
+        lout, lerr = listener.communicate(timeout=30)
+    finally:
+        for p in procs + [listener]:
+            if p.poll() is None:
+                p.send_signal(2)
+        for p in procs + [listener]:
+            try:
+                p.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait()
+    lines = [ln for ln in lout.splitlines() if ln.startswith("{")]
+    if not lines:
+        raise RuntimeError(f"clock listener got nothing: {lerr[-2000:]}")
+    d = json.loads(lines[-1])
+    steps = (d["last_stamp_ns"] - d["first_stamp_ns"]) // 5_000_000
+    seconds = (d["last_source_ns"] - d["first_source_ns"]) * 1e-9
+    return {"steps": steps, "seconds": seconds, "steps_per_s": steps / seconds, "realtime_factor": steps * 0.005 / seconds}
+
+
+def listen_clock(seconds: float) -> None:
+    """First and last /clock (stamp, DDS source timestamp) until quiet for 2 s after data."""
+    import rclpy
+    from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+    from rclpy.qos import qos_profile_sensor_data
+    from rosgraph_msgs.msg import Clock
+
+    from auv_eval.recording.cdr_stamp import leading_time_ns
+
+    rclpy.init()
+    node = rclpy.create_node("bench_clock_listener")
+    sub = node.create_subscription(Clock, "/clock", lambda _m: None, qos_profile_sensor_data, raw=True)
+    ws = _rclpy.WaitSet(1, 0, 0, 0, 0, 0, node.context.handle)
+    first = last = None
+    end = time.monotonic() + seconds
+    last_data = None
+    while time.monotonic() < end:
+        ws.clear_entities()
+        ws.add_subscription(sub.handle)
+        ws.wait(200_000_000)
+        got = False
+        while (taken := sub.handle.take_message(sub.msg_type, True)) is not None:
+            pair = (leading_time_ns(taken[0]), int(taken[1]["source_timestamp"]))
+            first = first or pair
+            last = pair
+            got = True
+        if got:
+            last_data = time.monotonic()
+        elif last_data is not None and time.monotonic() - last_data > 2.0:
+            break
+    if first and last:
+        print(json.dumps({"first_stamp_ns": first[0], "first_source_ns": first[1],
+                          "last_stamp_ns": last[0], "last_source_ns": last[1]}), flush=True)
+    node.destroy_node()
+    rclpy.shutdown()
+
+
 def graph_realtime(scenario: str, controller: str, duration: float, work: Path) -> dict[str, Any]:
     """Realtime run with a bench subscriber on the controller's command topic."""
     sc = resolve_scenario(scenario, controller, duration, work, realtime=True)
@@ -193,7 +291,7 @@ def graph_realtime(scenario: str, controller: str, duration: float, work: Path) 
     listener = subprocess.Popen([sys.executable, __file__, "--listen-commands", str(duration + 60)],
                                 env=child_env(domain), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     time.sleep(1.0)
-    proc = launch(sc, controller, out, domain, timeout=int(60 + duration * 3))
+    proc = launch(sc, controller, duration, out, domain, timeout=int(60 + duration * 3))
     try:
         lout, lerr = listener.communicate(timeout=30)
     except subprocess.TimeoutExpired:
@@ -219,6 +317,7 @@ def graph_realtime(scenario: str, controller: str, duration: float, work: Path) 
         "period_error_ms_p50": float(np.percentile(period_err, 50) * 1e-6),
         "period_error_ms_p99": float(np.percentile(period_err, 99) * 1e-6),
         "control_period_ms": float(np.median(np.diff(stamps)) * 1e-6),
+        "expected": int(round(duration / 0.005)) + 1,
     }
 
 
@@ -271,7 +370,11 @@ def main() -> int:
     p.add_argument("--skip-realtime", action="store_true")
     p.add_argument("--ring-member", type=int, default=None, help=argparse.SUPPRESS)
     p.add_argument("--listen-commands", type=float, default=None, help=argparse.SUPPRESS)
+    p.add_argument("--listen-clock", type=float, default=None, help=argparse.SUPPRESS)
     args = p.parse_args()
+    if args.listen_clock is not None:
+        listen_clock(args.listen_clock)
+        return 0
     if args.ring_member is not None:
         ring_member(args.ring_member, args.ring_seconds, warmup=1.0)
         return 0
@@ -296,14 +399,21 @@ def main() -> int:
                   f"{g['messages']} messages recorded; launch total {g['wall_total_s']:.1f} s)")
             print(f"  ratio to the ring bound: {ratio:.2f}   (target >= 0.70){'' if ratio >= 0.70 else '  BELOW TARGET'}")
             print(f"  real-time factor: {g['realtime_factor']:.1f}x")
+            o = nodes_only_lockstep(args.scenario, args.controller, args.duration, work)
+            print(f"compute nodes only (5 processes started directly, no recorder, same scenario):")
+            print(f"  {o['steps_per_s']:8.0f} steps/s  ratio to the ring bound {o['steps_per_s'] / ring['laps_per_s']:.2f}"
+                  f"   real-time factor {o['realtime_factor']:.1f}x")
+            print(f"  the recorder costs {100 * (1 - g['steps_per_s'] / o['steps_per_s']):.0f}% of the lockstep speed here")
         if not args.skip_realtime:
             r = graph_realtime(args.scenario, args.controller, args.realtime_duration, work)
             print(f"realtime mode ({args.realtime_duration:g} s, control period {r['control_period_ms']:.1f} ms, "
                   f"{r['commands']} commands):")
-            print(f"  jitter of command publish time vs stamp: p50 {r['jitter_ms_p50']:.3f} ms  "
-                  f"p99 {r['jitter_ms_p99']:.3f} ms   (target p99 <= 2 ms)"
-                  f"{'' if r['jitter_ms_p99'] <= 2.0 else '  ABOVE TARGET'}")
-            print(f"  period error |dw - dt|: p50 {r['period_error_ms_p50']:.3f} ms  p99 {r['period_error_ms_p99']:.3f} ms")
+            print(f"  control-period jitter |dw - dt| between consecutive commands: p50 {r['period_error_ms_p50']:.3f} ms"
+                  f"  p99 {r['period_error_ms_p99']:.3f} ms   (target p99 <= 2 ms)"
+                  f"{'' if r['period_error_ms_p99'] <= 2.0 else '  ABOVE TARGET'}")
+            print(f"  drift of command publish time vs its stamp (median removed): p50 {r['jitter_ms_p50']:.3f} ms"
+                  f"  p99 {r['jitter_ms_p99']:.3f} ms")
+            print(f"  commands received: {r['commands']} of {r['expected']} samples")
     return status
 
 

@@ -19,6 +19,8 @@
 # - init + TINI_KILL_PROCESS_GROUP: `ros2 run` starts the node as its own child and does not pass
 #   SIGINT/SIGTERM on; the init process sends them to the whole process group, and the nodes stop
 #   cleanly on SIGINT (the recorder then closes the bag).
+# - FASTRTPS_DEFAULT_PROFILES_FILE: the suite's Fast DDS profile (scripts/fastdds_profile.xml, in
+#   the image under /ws/scripts): faster discovery, larger shared-memory queues, as launch_suite.sh.
 # - wait_for_recorder: every node's start-up gate also waits for the recorder's subscriptions, so
 #   the simulator publishes step 0 only when the whole graph, recorder included, is matched.
 # - Shipped scenarios run the controller every plant step. For a scenario with control_period > dt
@@ -42,6 +44,7 @@ x-node: &node
     ROS_DOMAIN_ID: ${ROS_DOMAIN_ID:-42}
     ROS_AUTOMATIC_DISCOVERY_RANGE: LOCALHOST
     TINI_KILL_PROCESS_GROUP: "1"
+    FASTRTPS_DEFAULT_PROFILES_FILE: /ws/scripts/fastdds_profile.xml
   volumes:
     - runs:/ws/out
 

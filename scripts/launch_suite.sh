@@ -96,49 +96,11 @@ for stale in "$bag" "$bag"_salvaged "$bag"_counts.json "$run_dir/metrics.json"; 
     [ -e "$stale" ] && rm -rf "$stale"
 done
 
-# Fast DDS profile: more initial discovery announcements (a participant that misses the first one
-# otherwise waits for the next periodic announcement, ~3 s) and a larger shared-memory segment and
-# port queue (the recorder takes ~17 messages per step; the defaults of 0.5 MB / 512 messages can
-# overflow when it is briefly descheduled on a small machine).
-profile_xml="$out/fastdds_profile.xml"
-cat > "$profile_xml" <<'XML'
-<?xml version="1.0" encoding="UTF-8" ?>
-<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
-  <profiles>
-    <transport_descriptors>
-      <transport_descriptor>
-        <transport_id>auv_shm</transport_id>
-        <type>SHM</type>
-        <segment_size>8388608</segment_size>
-        <port_queue_capacity>8192</port_queue_capacity>
-      </transport_descriptor>
-      <transport_descriptor>
-        <transport_id>auv_udp</transport_id>
-        <type>UDPv4</type>
-      </transport_descriptor>
-    </transport_descriptors>
-    <participant profile_name="auv_mrafc_participant" is_default_profile="true">
-      <rtps>
-        <userTransports>
-          <transport_id>auv_shm</transport_id>
-          <transport_id>auv_udp</transport_id>
-        </userTransports>
-        <useBuiltinTransports>false</useBuiltinTransports>
-        <builtin>
-          <discovery_config>
-            <initialAnnouncements>
-              <count>10</count>
-              <period><sec>0</sec><nanosec>100000000</nanosec></period>
-            </initialAnnouncements>
-          </discovery_config>
-        </builtin>
-      </rtps>
-    </participant>
-  </profiles>
-</dds>
-XML
-if [ -z "${FASTRTPS_DEFAULT_PROFILES_FILE:-}" ] && [ -z "${FASTDDS_DEFAULT_PROFILES_FILE:-}" ]; then
-    export FASTRTPS_DEFAULT_PROFILES_FILE="$profile_xml"
+# Fast DDS profile (scripts/fastdds_profile.xml: faster discovery, larger shared-memory queues),
+# unless the caller brings one.
+if [ -z "${FASTRTPS_DEFAULT_PROFILES_FILE:-}" ] && [ -z "${FASTDDS_DEFAULT_PROFILES_FILE:-}" ] \
+        && [ -f "$repo/scripts/fastdds_profile.xml" ]; then
+    export FASTRTPS_DEFAULT_PROFILES_FILE="$repo/scripts/fastdds_profile.xml"
 fi
 
 # ---------------------------------------------------------------- process bookkeeping

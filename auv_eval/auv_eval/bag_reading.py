@@ -10,7 +10,8 @@ header.stamp) and adds what a bag written over DDS needs:
   every per-sample topic reached, with a ``SalvageWarning``, so bag_reader works on it unchanged.
 * ``sample_report``: per topic, count and whether the bag times are exactly k * dt_ns with no
   gap and no duplicate (``check``: k = 0..N on every per-sample topic; controller internals over
-  one unbroken stretch, since a run-time switch of law starts or ends them).
+  one unbroken stretch, since a run-time switch of law starts or ends them; in realtime mode
+  missed samples are reported, not an error).
 * ``compare_bags``: per topic, payload bytes equal message by message, and the largest difference
   of the decoded numbers where they are not.
 * ``metrics_document``: metrics.json of a bag (bag_metrics.metrics_from_bag) with the run
@@ -310,29 +311,48 @@ def compare_bags(a: str | Path, b: str | Path, ignore: Iterable[str] = (),
 
 
 # ------------------------------------------------------------------------------------ metrics
-def _internals_cover_part_of_the_run(bag: Path, prefix: str) -> bool:
-    """True if a controller-internal topic has fewer samples than the true odometry (run-time switch)."""
-    from .bag_reader import read_topic_list
-
+def _topic_counts(bag: Path) -> dict[str, int]:
     from rosbags.highlevel import AnyReader
 
-    names = {TOPICS[k].resolve(prefix) for k in CONTROLLER_INTERNAL_KEYS}
-    if not names & set(read_topic_list(bag)):
-        return False
     with AnyReader([bag], default_typestore=jazzy_typestore()) as reader:
-        count = {c.topic: c.msgcount for c in reader.connections}
-    n = count.get(TOPICS["odom_true"].resolve(prefix), 0)
-    return any(count.get(t, n) != n for t in names)
+        return {c.topic: c.msgcount for c in reader.connections}
+
+
+def aligned_copy(bag: Path, dst: Path, prefix: str = DEFAULT_PREFIX) -> tuple[int, list[str]]:
+    """Copy of ``bag`` at ``dst`` with every per-sample topic cut to the samples present on all of them.
+
+    Controller-internal topics are cut the same way when they cover those samples, else left out
+    (a run-time switch of law). Returns (samples kept, notes).
+    """
+    raw = read_raw_messages(bag)
+    internals = {TOPICS[k].resolve(prefix) for k in CONTROLLER_INTERNAL_KEYS}
+    core = [t for t in raw if _sample_topic(t, prefix) and t not in internals and raw[t]]
+    common = set.intersection(*({m.timestamp for m in raw[t]} for t in core)) if core else set()
+    notes = []
+    if any(len(raw[t]) != len(common) for t in core):
+        notes.append(f"samples missing on some topics: metrics over the {len(common)} samples present on all")
+    keep: dict[str, tuple[str, list[tuple[int, bytes]]]] = {}
+    for topic, msgs in raw.items():
+        if not msgs:
+            continue
+        if topic in internals and not common <= {m.timestamp for m in msgs}:
+            notes.append(f"{topic} covers only part of the run (run-time switch of law): left out")
+            continue
+        cut = _sample_topic(topic, prefix)
+        keep[topic] = (msgs[0].msgtype, [(m.timestamp, m.data) for m in msgs if not cut or m.timestamp in common])
+    write_bag(dst, keep, prefix)
+    return len(common), notes
 
 
 def metrics_document(bag: str | Path, scenario_file: str | Path, extra: Mapping[str, Any] | None = None,
                      prefix: str = DEFAULT_PREFIX) -> dict[str, Any]:
     """metrics.json content of a bag: bag_metrics.metrics_from_bag plus the runner's run information.
 
-    A run-time switch of law leaves controller-internal topics over part of the run, which
-    bag_reader.read_run_arrays refuses; the metrics are then computed on a copy of the bag without
-    them (``metrics_note`` says so). That copy has no reference-model states, so the metrics then
-    use the guidance reference unless the scenario's law needs its own (authors' heading rule).
+    bag_reader.read_run_arrays needs every per-sample topic on the same stamps. When they are not
+    (realtime mode missed samples; controller internals over part of the run after a run-time
+    switch of law) the metrics are computed on ``aligned_copy`` and ``metrics_note`` says what was
+    left out. Without the internals the metrics use the guidance reference unless the scenario's
+    law needs its own (authors' heading rule), which then fails loudly in bag_metrics.
     """
     import tempfile
 
@@ -342,17 +362,15 @@ def metrics_document(bag: str | Path, scenario_file: str | Path, extra: Mapping[
     sc = read_resolved(scenario_file)
     sim = sc.simulation
     readable = readable_bag(bag, prefix)
-    note = None
+    notes: list[str] = []
+    counts = _topic_counts(readable)
+    n_true = counts.get(TOPICS["odom_true"].resolve(prefix), 0)
+    aligned = all(n == n_true for t, n in counts.items() if _sample_topic(t, prefix))
     with tempfile.TemporaryDirectory(prefix="bag_metrics_") as tmp:
         source = readable
-        if _internals_cover_part_of_the_run(readable, prefix):
-            internals = {TOPICS[k].resolve(prefix) for k in CONTROLLER_INTERNAL_KEYS}
-            raw = read_raw_messages(readable)
+        if not aligned:
             source = Path(tmp) / "bag"
-            write_bag(source, {t: (msgs[0].msgtype, [(m.timestamp, m.data) for m in msgs])
-                               for t, msgs in raw.items() if msgs and t not in internals}, prefix)
-            note = ("controller internals cover only part of the run (run-time switch of law): "
-                    "metrics computed without them")
+            _, notes = aligned_copy(readable, source, prefix)
         m = metrics_from_bag(source, sc)
         run = read_run_arrays(source, prefix)
     info: dict[str, Any] = {
@@ -363,13 +381,14 @@ def metrics_document(bag: str | Path, scenario_file: str | Path, extra: Mapping[
         "dt": sim.dt,
         "seed": sim.seed,
         "noise": {"kind": sc.noise.kind, "mode": sc.noise.mode},
+        "time_mode": sim.time_mode,
         "source": "bag recorded over DDS (scripts/launch_suite.sh)",
         "bag_salvaged": readable != Path(bag),
         "samples_expected": sim.n_steps + 1,
         "samples_recorded": int(run.t_ns.shape[0]),
     }
-    if note:
-        info["metrics_note"] = note
+    if notes:
+        info["metrics_note"] = "; ".join(notes)
     return {**info, **m, **(dict(extra) if extra else {})}
 
 
@@ -397,6 +416,7 @@ def _cmd_check(args: argparse.Namespace) -> int:
     n_samples = sc.simulation.n_steps + 1
     report = sample_report(readable_bag(args.bag), sc.simulation.dt_ns)
     last_ns = sc.simulation.n_steps * sc.simulation.dt_ns
+    realtime = sc.simulation.time_mode == "realtime"
     by_name = {TOPICS[k].resolve(DEFAULT_PREFIX): k for k in TOPICS if not TOPICS[k].is_pattern}
     ok = True
     for topic, r in sorted(report.items()):
@@ -410,6 +430,9 @@ def _cmd_check(args: argparse.Namespace) -> int:
             expected = 1 if key == "reference_path" else (None if key == "diagnostics" else n_samples)
             good = (expected is None or r.count == expected) and (key in NON_SAMPLE_TOPIC_KEYS or (
                 r.complete and r.first_ns == 0 and r.last_ns == last_ns))
+        if not good and realtime:
+            print(f"realtime: {topic} missed samples (allowed: nothing waits for late messages)")
+            good = True
         ok &= good
         print(f"{'ok ' if good else 'BAD'} {topic}: {r.count}" + (f" (expected {expected})" if expected else "")
               + (f", missing {len(r.missing)} e.g. k={r.missing[:5]}" if r.missing else "")
@@ -437,7 +460,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 __all__ = [
     "BagComparison", "CONTROLLER_INTERNAL_KEYS", "EXIT_INCOMPLETE", "NON_SAMPLE_TOPIC_KEYS", "SalvageReport", "SalvageWarning", "TopicComparison", "TopicSamples",
     "bag_is_closed", "compare_bags", "decoded_numbers", "main", "mcap_file", "metrics_document", "read_bag_arrays",
-    "readable_bag", "salvage_bag", "sample_report", "write_bag",
+    "aligned_copy", "readable_bag", "salvage_bag", "sample_report", "write_bag",
 ]
 
 if __name__ == "__main__":

@@ -16,11 +16,14 @@ Parameters: ``bag_path`` (required, must not exist), ``topic_prefix``, ``scenari
 ``flush_period`` (s, MCAP chunk close period = what a SIGKILL can lose), ``counts_file`` (default
 ``<bag>_counts.json``; it also keeps the publisher's wall time of the first and last /clock,
 ``clock_source_first_ns`` / ``clock_source_last_ns``, for speed measurements), ``record_diagnostics`` (default true; /diagnostics carries the nodes'
-health messages, whose number depends on the nodes, not on the simulation). SIGINT / SIGTERM: take what DDS still holds,
+health messages, whose number depends on the nodes, not on the simulation), ``batch_period``
+(0.005 s; with the process niceness, DEFAULT_NICENESS, it keeps the recorder off the lockstep
+critical path). SIGINT / SIGTERM: take what DDS still holds,
 close the bag (summary + metadata.yaml), write the counts, exit 0.
 """
 from __future__ import annotations
 
+import os
 import signal
 import sys
 import time
@@ -50,6 +53,12 @@ STEP_REFERENCE_KEYS = frozenset({"odom_true"})
 #: Header-less topic key -> the stamped topic its publisher sends with it every step (same forces):
 #: bag time by publication sequence number (recording/sequence_pairing.py).
 HEADERLESS_SIBLINGS = {"thruster_forces": "thruster_forces_stamped", "thruster_cmd_thrust": "thruster_forces_stamped"}
+#: Sleep after a wake-up that took messages (s): batches several lockstep steps per wake-up.
+DEFAULT_BATCH_PERIOD_S = 0.005
+#: Scheduling niceness the process adds before ROS starts (so the DDS threads inherit it; environment
+#: AUV_RECORDER_NICENESS overrides, 0 = none): on a small machine the lockstep critical path goes
+#: first and the recorder uses the idle time (its keep-all readers hold what it has not taken yet).
+DEFAULT_NICENESS = 10
 #: After a stop request, keep taking until DDS has been quiet this long (s) ...
 DRAIN_QUIET_S = 0.3
 #: ... but no longer than this (s).
@@ -99,6 +108,7 @@ class RecorderNode(Node):
         flush_period = float(self.declare_parameter("flush_period", DEFAULT_FLUSH_PERIOD_S).value)
         counts_file = self.declare_parameter("counts_file", "").value
         record_diagnostics = bool(self.declare_parameter("record_diagnostics", True).value)
+        self.batch_period = float(self.declare_parameter("batch_period", DEFAULT_BATCH_PERIOD_S).value)
         if not bag_path:
             raise ValueError("parameter bag_path is required (a directory that does not exist yet)")
         if not time_mode:
@@ -259,10 +269,16 @@ def _unused_callback(_msg: Any) -> None:
     """Subscriptions need a callback; the recorder takes messages itself (RecorderNode.take_available)."""
 
 
-def record_until(node: RecorderNode, stop: Callable[[], bool]) -> None:
-    """Take messages until ``stop()`` is true, flushing chunks on the wall-clock period."""
+def record_until(node: RecorderNode, stop: Callable[[], bool], batch_period: float = 0.0) -> None:
+    """Take messages until ``stop()`` is true, flushing chunks on the wall-clock period.
+
+    ``batch_period`` > 0: after a wake-up that took messages, sleep that long before waiting again,
+    so that the messages of several steps are taken in one go (the keep-all readers hold them)
+    instead of one wake-up per message competing with the lockstep critical path for the CPU.
+    """
     while not stop():
-        node.take_available(0.05)
+        if node.take_available(0.05) and batch_period > 0:
+            time.sleep(batch_period)
         node.writer.maybe_flush()
 
 
@@ -283,6 +299,9 @@ def main(args: list[str] | None = None) -> int:
     def on_signal(signum: int, _frame: Any) -> None:
         stop.append(signum)
 
+    niceness = int(os.environ.get("AUV_RECORDER_NICENESS", DEFAULT_NICENESS))
+    if niceness > 0:
+        os.nice(niceness)
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
@@ -290,7 +309,7 @@ def main(args: list[str] | None = None) -> int:
     status = 0
     try:
         node = RecorderNode()
-        record_until(node, lambda: bool(stop))
+        record_until(node, lambda: bool(stop), node.batch_period)
         drain(node)
     except Exception as exc:  # noqa: BLE001 - report, still close the bag below
         print(f"recorder_node: {type(exc).__name__}: {exc}", file=sys.stderr)

@@ -49,6 +49,8 @@ def test_every_compose_service_runs_an_existing_entry_point() -> None:
         assert svc.get("network_mode") == "host" and svc.get("ipc") == "host", name
         assert "ROS_DOMAIN_ID" in svc["environment"] and svc["environment"]["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"
         assert any(v.endswith(":/ws/out") for v in svc["volumes"]), name
+        profile = svc["environment"]["FASTRTPS_DEFAULT_PROFILES_FILE"]
+        assert profile.startswith("/ws/scripts/") and (REPO / "scripts" / Path(profile).name).is_file(), profile
         if cmd[:2] == ["ros2", "run"]:
             pkg, exe = cmd[2], cmd[3]
             scripts = console_scripts(pkg)
