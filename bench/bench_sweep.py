@@ -5,7 +5,9 @@ Configuration: paper_noise (sensor noise k = 0.15), MRAFC, paper profile (Euler,
 simulated (25 001 samples). Baseline measured in the same run: one `auv-experiment run --no-bag`
 (auv_eval.experiment.run_controller, scalar closed loop). The sweep runs the 256 seeds as vectorised
 ensembles (auv_eval.sweeps.batched_loop) on all cores and writes its outputs. Target: sweep time
-<= 10 x one run (with 2 cores, process parallelism alone would give about 128 x).
+<= 10 x one run (with 2 cores, process parallelism alone would give about 128 x). On a machine shared
+with other work the wall times drift; the CPU-time ratio (the sweep's busiest worker plus the parent's
+own CPU time, vs the single run's CPU time) is printed next to the wall-time ratio.
 Run: .venv/bin/python bench/bench_sweep.py [--seeds N] [--duration S] [--jobs N]
 """
 from __future__ import annotations
@@ -35,29 +37,33 @@ def main() -> None:
           f"{sc.simulation.duration:g} s simulated, {sc.simulation.n_steps + 1} samples; {jobs} job(s)")
     tmp = Path(tempfile.mkdtemp(prefix="bench_sweep_"))
     try:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         run = run_controller(sc, "mrafc", tmp / "single", write_bag=False)
-        one = time.perf_counter() - t0
-        print(f"one run (auv-experiment run --no-bag path): {one:.2f} s wall, closed loop {run.sim_seconds:.2f} s, "
+        one, one_cpu = time.perf_counter() - t0, time.process_time() - c0
+        print(f"one run (auv-experiment run --no-bag path): {one:.2f} s wall ({one_cpu:.2f} s CPU), closed loop {run.sim_seconds:.2f} s, "
               f"rms x {run.metrics['rms']['x']:.4g} m")
         spec = SweepSpec(scenario="paper_noise", profile="paper", controllers=("mrafc",), seeds=args.seeds,
                          duration=args.duration)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         outcome = run_sweep(spec, tmp / "sweep", jobs=jobs, progress=False)
-        sweep = time.perf_counter() - t0
+        sweep, parent_cpu = time.perf_counter() - t0, time.process_time() - c0
         t = outcome.timing
         cell = outcome.cells[0]
         print(f"{args.seeds}-seed sweep: {sweep:.2f} s wall ({t['tasks']} ensemble task(s), "
-              f"{t['task_wall_time_s']:.2f} s summed over tasks, plan {t['plan_s']:.2f} s), "
+              f"{t['task_wall_time_s']:.2f} s wall / {t['task_cpu_time_s']:.2f} s CPU summed over tasks, busiest "
+              f"worker {t['task_cpu_time_max_s']:.2f} s CPU, parent {parent_cpu:.2f} s CPU), "
               f"rms x {cell['metrics']['rms.x']['mean']:.4g} +- {cell['metrics']['rms.x']['std']:.2g} m")
         seed0 = next(r for r in outcome.runs if r["seed"] == 0)["metrics"]["rms"]
         print(f"seed 0 in the sweep == the single run: {seed0 == run.metrics['rms']}")
         ratio = sweep / one
+        cpu_ratio = (t["task_cpu_time_max_s"] + parent_cpu) / one_cpu
         print(f"per run: {sweep / args.seeds * 1e3:.1f} ms in the sweep vs {one * 1e3:.0f} ms alone "
               f"({one * args.seeds / sweep:.1f} x throughput)")
         print(f"ratio sweep / one run: {ratio:.2f} x (target <= {TARGET_RATIO:g} x: "
               f"{'met' if ratio <= TARGET_RATIO else 'NOT met'}; process parallelism alone: "
               f"~{args.seeds / jobs:.0f} x)")
+        print(f"CPU-time ratio (busiest worker + parent) / one run: {cpu_ratio:.2f} x "
+              f"(process start-up and scheduling waits not included)")
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
 

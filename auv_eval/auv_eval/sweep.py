@@ -258,6 +258,7 @@ def run_task(spec: SweepSpec, task: SweepTask, report: Callable[[int, float], No
     from .sweeps.batched_loop import batched_metrics, seed_run_metrics
 
     started = time.perf_counter()
+    cpu_started = time.process_time()
     on_progress = _step_reporter(task.index, report)
     sc = point_scenario(spec, task.point, task.controller, task.seeds[0])
     if len(task.seeds) == 1:
@@ -268,6 +269,7 @@ def run_task(spec: SweepSpec, task: SweepTask, report: Callable[[int, float], No
         metrics = batched_metrics(sc, task.controller, task.seeds, on_progress=on_progress)
         path = "batched"
     return {"task": task.index, "path": path, "wall_time_s": time.perf_counter() - started,
+            "cpu_time_s": time.process_time() - cpu_started,
             "rclpy_imported": "rclpy" in sys.modules,
             "thread_env": {k: os.environ.get(k) for k in THREAD_VARIABLES[:3]},
             "runs": [{"seed": s, "metrics": m} for s, m in zip(task.seeds, metrics)]}
@@ -446,6 +448,8 @@ def run_sweep(spec: SweepSpec, out_dir: str | os.PathLike[str] | None = None, jo
               "plan_s": t_plan, "run_s": t_run, "wall_s": time.perf_counter() - t0,
               "batched_tasks": sum(1 for r in task_results if r["path"] == "batched"),
               "task_wall_time_s": sum(r["wall_time_s"] for r in task_results),
+              "task_cpu_time_s": sum(r["cpu_time_s"] for r in task_results),
+              "task_cpu_time_max_s": max(r["cpu_time_s"] for r in task_results),
               "rclpy_imported_in_workers": any(r["rclpy_imported"] for r in task_results),
               "workers_single_threaded": jobs > 1 and all(set(r["thread_env"].values()) == {"1"} for r in task_results)}
     outcome = SweepOutcome(spec, plan, runs, cells, limits, timing)

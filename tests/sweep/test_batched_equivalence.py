@@ -17,7 +17,7 @@ from auv_sim.vehicle import Vehicle
 from auv_eval.experiment import run_metrics, simulate
 from auv_eval.scenario import Overrides, resolve_scenario
 from auv_eval.sweeps.batched_controllers import normalized_memberships
-from auv_eval.sweeps.batched_loop import batched_metrics, run_batched_loop
+from auv_eval.sweeps.batched_loop import batched_metrics, run_batched_loop, seed_metrics, seed_run_metrics
 from auv_eval.sweeps.batched_plant import BatchedPlant
 from auv_eval.sweeps.scenario_edits import with_seed
 
@@ -72,12 +72,15 @@ def test_memberships_equal_the_scalar_ones_on_a_dense_grid_and_at_the_breakpoint
 
 def _compare(scenario: Any, controller: str, seeds: list[int]) -> dict[str, Any]:
     """Batched logs of ``seeds`` vs the scalar simulate of each seed's scenario; returns facts."""
-    logs, _ = run_batched_loop(scenario, controller, seeds)
+    run, parts = run_batched_loop(scenario, controller, seeds, keep_logs=True)
+    assert run.logs is not None
     facts = {"exact": True, "max_diff": 0.0, "stops": []}
     for i, s in enumerate(seeds):
         sc = with_seed(scenario, s)
-        res, _ = simulate(sc, controller)
-        got = logs.result(i, sc.noise.mode)
+        res, p = simulate(sc, controller)
+        got = run.logs.result(i, sc.noise.mode)
+        # The metrics accumulated during the batched run are run_metrics' of the scalar run, exactly.
+        assert seed_metrics(sc, controller, parts, run, i) == seed_run_metrics(sc, controller, res, p)
         assert len(got.t) == len(res.t), (controller, s)
         assert got.diverged_at == res.diverged_at
         facts["stops"].append(res.diverged_at)
@@ -145,3 +148,27 @@ def test_batch_composition_does_not_change_a_seed() -> None:
     alone = batched_metrics(sc, "mrafc", [4, 9])
     among = batched_metrics(sc, "mrafc", [0, 9, 2, 4, 7])
     assert alone[0] == among[3] and alone[1] == among[1]
+
+
+def test_streaming_metrics_equal_compute_metrics_on_stored_samples() -> None:
+    from auv_eval.metrics import compute_metrics
+    from auv_eval.sweeps.streaming_metrics import StreamingMetrics
+
+    rng = np.random.default_rng(9)
+    n, b = 3001, 4
+    t = np.arange(n) * 0.005
+    x = rng.standard_normal((n, b, 12)).cumsum(axis=0) * 0.05
+    x[:, :, 5] += np.linspace(0, 9, n)[:, None]  # yaw errors through +-pi: wrapping matters
+    x_ref = rng.standard_normal((n, b, 12)) * 0.1
+    guidance = rng.standard_normal((n, 6))
+    limits = np.full(6, 1.75)
+    thrusts = np.clip(rng.standard_normal((n, b, 6)) * 1.5, -1.75, 1.75)
+    for threshold in (0.8, 1e6):  # the position test fires at different samples per run / never
+        sums = StreamingMetrics(b, limits, threshold)
+        stops = [n, 1200, n, 1]
+        for k in range(n):
+            sums.add(k, x[k], x_ref[k], guidance[k], thrusts[k], np.array([k < s for s in stops]))
+        for i, m in enumerate(stops):
+            want = compute_metrics(t[:m], x[:m, i], x_ref[:m, i, :6], thrusts[:m, i], limits, threshold,
+                                   guidance_eta_ref=guidance[:m])
+            assert sums.result(i, m, t) == want

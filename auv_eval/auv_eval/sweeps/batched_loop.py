@@ -4,9 +4,9 @@ Same step order and semantics as the scalar loop with experiment.simulate's adap
 between controller evaluations, a non-finite plant step flagged on the next step, a run stopped at
 its first non-finite state or demand): per step, measure x_k through each seed's noise, take
 reference sample k (shared), tau_ext(t_k) (shared), update the batched controller, step the batched
-plant. A seed that stops keeps its logs up to that step; the others go on. The logs kept are what
-experiment.run_metrics reads (true state, thrusts, the controller's x_ref, the guidance reference),
-so each seed's metrics.json content comes from the same function as ``auv-experiment run``.
+plant. A seed that stops keeps its samples up to that step; the others go on. Each seed's metrics
+are experiment.run_metrics' dict, their numbers accumulated step by step (streaming_metrics, equal
+to compute_metrics over the stored samples); full logs are kept only on request (tests).
 """
 from __future__ import annotations
 
@@ -17,11 +17,13 @@ import numpy as np
 
 from ..closed_loop import ClosedLoopResult, external_wrench, reference_sample, step_time
 from ..experiment import RunParts, build_parts, run_metrics
+from ..metrics import DEFAULT_DIVERGENCE_THRESHOLD_M
 from ..scenario import Scenario
 from .batched_controllers import batched_controller
 from .batched_noise import BatchedNoise
 from .batched_plant import BatchedPlant
 from .scenario_edits import with_seed
+from .streaming_metrics import StreamingMetrics
 
 NS_PER_S = 1_000_000_000
 _EMPTY6 = np.zeros((0, 6))
@@ -70,8 +72,20 @@ def _batched_measure(noise: BatchedNoise | None, k: int, x: np.ndarray, mode: st
     return x_noisy, None, None
 
 
+@dataclass
+class BatchedRun:
+    """Outcome of run_batched_loop: the step times, each run's stop step (n_samples if it ran through),
+    the running metric sums, and the full logs if they were asked for."""
+
+    t: np.ndarray
+    stopped_at: np.ndarray
+    sums: StreamingMetrics
+    logs: BatchedLogs | None
+
+
 def run_batched_loop(scenario: Scenario, controller: str, seeds: Sequence[int],
-                     on_progress: Callable[[int, int], None] | None = None) -> tuple[BatchedLogs, RunParts]:
+                     on_progress: Callable[[int, int], None] | None = None,
+                     keep_logs: bool = False) -> tuple[BatchedRun, RunParts]:
     """Simulate ``controller`` on ``scenario`` for every seed (simulation.seed and the noise seed) at once;
     samples k = 0 .. N as experiment.simulate. ``on_progress(k + 1, N + 1)`` about every 1000 steps."""
     parts = build_parts(scenario, controller)
@@ -88,11 +102,11 @@ def run_batched_loop(scenario: Scenario, controller: str, seeds: Sequence[int],
     x = np.tile(parts.x0, (b, 1))
     ctl.reset(x)
     t_log = np.array([step_time(k, dt_ns) for k in range(n)])
-    x_log = np.zeros((n, b, 12))
-    xref_log = np.zeros((n, b, 12))
-    f_log = np.zeros((n, b, 6))
-    eta_log = np.zeros((n, 6))
-    nu_log = np.zeros((n, 6))
+    sums = StreamingMetrics(b, parts.vehicle.allocation.limits, DEFAULT_DIVERGENCE_THRESHOLD_M)
+    logs = None
+    if keep_logs:
+        logs = BatchedLogs(t_log, np.zeros((n, b, 12)), np.zeros((n, b, 12)), np.zeros((n, b, 6)),
+                           np.zeros((n, 6)), np.zeros((n, 6)), np.full(b, n, dtype=np.int64), np.zeros((b, 12)))
     stopped = np.full(b, n, dtype=np.int64)
     active = np.ones(b, dtype=bool)
     last: np.ndarray | None = None
@@ -107,7 +121,7 @@ def run_batched_loop(scenario: Scenario, controller: str, seeds: Sequence[int],
                 active &= finite
                 if not active.any():
                     break
-                x[gone] = parts.x0  # a finite stand-in: the row is no longer logged
+                x[gone] = parts.x0  # a finite stand-in: the row is no longer recorded
             m_fb, heading_xy, att = _batched_measure(noise, k, x, mode, last)
             last = m_fb if mode == "sensor" else None
             eta_ref, nu_ref = reference_sample(parts.reference, k)
@@ -120,45 +134,75 @@ def run_batched_loop(scenario: Scenario, controller: str, seeds: Sequence[int],
                 active &= ~bad
                 if not active.any():
                     break
-            x_log[k] = x
-            xref_log[k] = held.x_ref
-            f_log[k] = held.thrusts
-            eta_log[k] = eta_ref
-            nu_log[k] = nu_ref
+            sums.add(k, x, held.x_ref, eta_ref, held.thrusts, active)
+            if logs is not None:
+                logs.x_true[k] = x
+                logs.x_ref[k] = held.x_ref
+                logs.thrusts[k] = held.thrusts
+                logs.eta_ref[k] = eta_ref
+                logs.nu_ref[k] = nu_ref
             thrusts = np.where(active[:, None], held.thrusts, 0.0)
             x = plant.step(x, thrusts, dt_step, tau_ext, att)
             if on_progress is not None and (k % 1000 == 0 or k == n - 1):
                 on_progress(k + 1, n)
-    logs = BatchedLogs(t_log, x_log, xref_log, f_log, eta_log, nu_log, stopped, x.copy())
-    return logs, parts
+    if logs is not None:
+        logs.stopped_at = stopped.copy()
+        logs.x_final = x.copy()
+    return BatchedRun(t_log, stopped, sums, logs), parts
 
 
-def seed_run_metrics(scenario: Scenario, controller: str, result: ClosedLoopResult, parts: RunParts) -> dict[str, Any]:
-    """experiment.run_metrics, or for a run stopped at its very first step (no finite sample, where
-    run_metrics has nothing to average) the same keys with no numbers and diverged at t = 0."""
-    if len(result.t) > 0:
-        return run_metrics(scenario, controller, result, parts)
-    probe = ClosedLoopResult(t=np.zeros(1), x_true=np.zeros((1, 12)), x_meas=np.zeros((1, 12)),
-                             eta_ref=np.zeros((1, 6)), nu_ref=np.zeros((1, 6)), tau_c=np.zeros((1, 6)),
-                             thrusts=np.zeros((1, 6)), tau=np.zeros((1, 6)), tau_ext=np.zeros((1, 6)))
-    m = run_metrics(scenario, controller, probe, parts)
+def _metrics_shell(scenario: Scenario, controller: str, parts: RunParts, with_x_ref: bool) -> dict[str, Any]:
+    """run_metrics' dict for a one-sample probe run: its run-info keys are the seed's; its metric
+    numbers are replaced by the caller."""
+    one = np.zeros((1, 6))
+    probe = ClosedLoopResult(t=np.zeros(1), x_true=np.zeros((1, 12)), x_meas=np.zeros((1, 12)), eta_ref=one,
+                             nu_ref=one, tau_c=one, thrusts=one, tau=one, tau_ext=one,
+                             internals={"x_ref": np.zeros((1, 12))} if with_x_ref else {})
+    return run_metrics(scenario, controller, probe, parts)
+
+
+def _no_samples(m: dict[str, Any]) -> dict[str, Any]:
+    """A run stopped at its very first step: no metric numbers (None), diverged at t = 0."""
     for group in ("rms", "rms_unwrapped", "max_abs", "rms_guidance"):
-        if group in m:
-            m[group] = {axis: None for axis in m[group]}
+        m[group] = {axis: None for axis in m[group]}
     m.update(saturation_fraction=None, diverged=True, divergence_time=0.0, samples=0, duration=0.0,
              divergence_reason="non-finite state or command at the first step (no finite sample)")
     return m
 
 
+def seed_metrics(scenario: Scenario, controller: str, parts: RunParts, run: BatchedRun, i: int) -> dict[str, Any]:
+    """experiment.run_metrics' dict of run i of a batch (its scenario: ``scenario``, with its seed).
+
+    The metric numbers come from the running sums; the stop handling is run_metrics': a run stopped
+    by a non-finite state or command is diverged at its stop time. A run stopped at its very first
+    step (no finite sample) has no numbers (None) and diverged at t = 0."""
+    samples = int(run.stopped_at[i])
+    n = len(run.t)
+    m = _metrics_shell(scenario, controller, parts, with_x_ref=samples > 0)
+    if samples == 0:
+        return _no_samples(m)
+    m.update(run.sums.result(i, samples, run.t))
+    if samples < n:  # stopped: as experiment.run_metrics for result.diverged_at
+        t_stop = scenario.simulation.time_ns(samples) * 1e-9
+        if not m["diverged"] or (m["divergence_time"] is not None and m["divergence_time"] > t_stop):
+            m.update(diverged=True, divergence_time=t_stop,
+                     divergence_reason="non-finite state or command (run stopped; metrics over the finite samples)")
+    return m
+
+
+def seed_run_metrics(scenario: Scenario, controller: str, result: ClosedLoopResult, parts: RunParts) -> dict[str, Any]:
+    """experiment.run_metrics of a scalar run, or the no-sample dict of seed_metrics for a run stopped
+    at its very first step (where run_metrics has nothing to average)."""
+    if len(result.t) > 0:
+        return run_metrics(scenario, controller, result, parts)
+    return _no_samples(_metrics_shell(scenario, controller, parts, with_x_ref=False))
+
+
 def batched_metrics(scenario: Scenario, controller: str, seeds: Sequence[int],
                     on_progress: Callable[[int, int], None] | None = None) -> list[dict[str, Any]]:
-    """experiment.run_metrics of each seed's run (the seed's scenario via with_seed), in seed order."""
-    logs, parts = run_batched_loop(scenario, controller, seeds, on_progress)
-    out = []
-    for i, s in enumerate(seeds):
-        sc = with_seed(scenario, s)
-        out.append(seed_run_metrics(sc, controller, logs.result(i, sc.noise.mode), parts))
-    return out
+    """experiment.run_metrics' dict of each seed's run (the seed's scenario via with_seed), in seed order."""
+    run, parts = run_batched_loop(scenario, controller, seeds, on_progress)
+    return [seed_metrics(with_seed(scenario, s), controller, parts, run, i) for i, s in enumerate(seeds)]
 
 
-__all__ = ["BatchedLogs", "batched_metrics", "run_batched_loop", "seed_run_metrics"]
+__all__ = ["BatchedLogs", "BatchedRun", "batched_metrics", "run_batched_loop", "seed_metrics", "seed_run_metrics"]
