@@ -37,7 +37,8 @@ from .sweeps.scenario_edits import seed_dependent, with_levels
 from .sweeps.statistics import DEFAULT_LOST_POSITION_RMS_M, StabilityLimit, aggregate, stability_limit
 
 SWEEP_DIR = "config/sweeps"
-#: Largest ensemble one process steps at once (memory: about 6 MB of logs per seed for 125 s).
+#: Largest ensemble one process steps at once: beyond this a seed costs about as much as in a smaller
+#: ensemble, and splitting keeps every core busy.
 MAX_BATCH = 128
 AXIS_NAMES: tuple[str, ...] = ("disturbance_amplitude", "noise_level")
 THREAD_VARIABLES: tuple[str, ...] = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",

@@ -1,4 +1,4 @@
-"""The closed loop of closed_loop.run_closed_loop for B seeds of one scenario at once (metrics only).
+"""The closed loop of closed_loop.run_closed_loop for B seeds of one scenario at once, with their metrics.
 
 Same step order and semantics as the scalar loop with experiment.simulate's adapters (thrusts held
 between controller evaluations, a non-finite plant step flagged on the next step, a run stopped at
