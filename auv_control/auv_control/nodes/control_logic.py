@@ -75,6 +75,11 @@ class StepAssembler:
     def pending(self) -> int:
         return len(self._pending)
 
+    def has(self, kind: str, stamp_ns: int) -> bool:
+        """True if the input ``kind`` of step ``stamp_ns`` is already waiting (lockstep)."""
+        slot = self._pending.get(stamp_ns)
+        return slot is not None and kind in slot
+
 
 @dataclass
 class ControlDecisions:

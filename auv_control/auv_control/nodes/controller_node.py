@@ -284,8 +284,9 @@ class ControllerNode(LifecycleNode):
         prefix, mode = self.common.topic_prefix, self.time_mode
         self.inputs.append(self.run.input(Odometry, topic_name("odom_measured", prefix), self._on_measured,
                                           topic_qos("odom_measured", mode), upstream=True))
-        self.inputs.append(self.run.input(Odometry, topic_name("reference_state", prefix), self._on_reference,
-                                          topic_qos("reference_state", mode), upstream=True))
+        self._reference_sub = self.run.input(Odometry, topic_name("reference_state", prefix), self._on_reference,
+                                             topic_qos("reference_state", mode), upstream=True)
+        self.inputs.append(self._reference_sub)
         if self.authors_mode:
             self.inputs.append(self.run.input(Odometry, topic_name("odom_true", prefix), self._on_true,
                                               topic_qos("odom_true", mode), upstream=True))
@@ -293,6 +294,8 @@ class ControllerNode(LifecycleNode):
     def _destroy_io(self) -> None:
         node = self
         for sub in self.inputs:
+            if self._executor is not None:
+                self._executor.set_wakes(sub, True)
             node.destroy_subscription(sub)
         self.inputs.clear()
         for out in [*self._pubs.values(), *getattr(self, "_cmd_pubs", [])]:
@@ -310,8 +313,14 @@ class ControllerNode(LifecycleNode):
         except ValueError as exc:
             self.get_logger().warning(f"ignoring {kind} odometry: {exc}", throttle_duration_sec=5.0)
             return
-        for stamp_ns, inputs in self.assembler.add(kind, sample.stamp_ns, sample):
+        done = self.assembler.add(kind, sample.stamp_ns, sample)
+        for stamp_ns, inputs in done:
             self._step(stamp_ns, inputs)
+        if done and self.time_mode == "lockstep" and self._executor is not None:
+            # the reference of the next step usually arrives first (reference node lead): once it is
+            # here it need not wake the process again (lean_executor.set_wakes)
+            nxt = done[-1][0] + self.dt_ns
+            self._executor.set_wakes(self._reference_sub, not self.assembler.has("reference", nxt))
 
     def _on_measured(self, raw: bytes) -> None:
         self._input("measured", raw)

@@ -14,7 +14,9 @@ waits on; the cold one (services, clients, node guard conditions, waitables such
 handlers) is polled without waiting at most every ``cold_period`` seconds, so a lifecycle node's
 eleven services do not cost every lockstep step. Service latency is therefore up to cold_period.
 
-Extras the suite's nodes use: ``poll_subscription`` (a subscription taken raw on every cycle
+Extras the suite's nodes use: ``set_wakes`` (a subscription whose data is not needed yet stops
+waking the process: it is drained at the start of every cycle instead, so a message that arrives
+early costs no extra wake-up), ``poll_subscription`` (a subscription taken raw on every cycle
 instead of being waited on; the use_sim_time clock, see sim_clock.py), ``add_idle_hook`` (called at
 most every ``idle_period`` seconds of wall time, for start-up gates and watchdogs) and
 ``request_stop``.
@@ -57,6 +59,8 @@ class LeanExecutor(Executor):
         self._dirty = True
         self._stop = False
         self._polled: dict[Any, Callable[[bytes], None]] = {}
+        self._quiet: set[Any] = set()
+        self._waited: list[Any] = []
         self._idle_hooks: list[Callable[[], None]] = []
         self._stop_conditions: list[Callable[[], bool]] = []
         self._next_idle = 0.0
@@ -87,6 +91,14 @@ class LeanExecutor(Executor):
         """Take ``subscription`` raw on every cycle (newest sample only) instead of waking for it."""
         self._polled[subscription] = on_raw
         self._dirty = True
+
+    def set_wakes(self, subscription: Any, wakes: bool) -> None:
+        """``wakes=False``: the subscription stops waking the executor; its messages are taken (and its
+        callback run) at the start of every cycle. Cheap to toggle every step (no wait-set rebuild)."""
+        if wakes:
+            self._quiet.discard(subscription)
+        else:
+            self._quiet.add(subscription)
 
     def add_idle_hook(self, hook: Callable[[], None]) -> None:
         """Call ``hook()`` at most every ``idle_period`` seconds of wall time while spinning."""
@@ -141,7 +153,9 @@ class LeanExecutor(Executor):
     def _fill(self) -> None:
         ws = self._ws
         ws.clear_entities()
-        for s in self._subs:
+        quiet = self._quiet
+        self._waited = [s for s in self._subs if s not in quiet] if quiet else self._subs
+        for s in self._waited:
             ws.add_subscription(s.handle)
         for g in self._own_gcs:
             ws.add_guard_condition(g.handle)
@@ -161,10 +175,24 @@ class LeanExecutor(Executor):
             w.add_to_wait_set(ws)
 
     # ------------------------------------------------------------------ dispatch
+    def _drain_quiet(self) -> None:
+        try:
+            for sub in [s for s in self._subs if s in self._quiet]:
+                while True:
+                    info = sub.handle.take_message(sub.msg_type, sub.raw)
+                    if info is None:
+                        break
+                    if sub._callback_type is sub.CallbackType.MessageOnly:
+                        _run(sub.callback(info[0]))
+                    else:
+                        _run(sub.callback(*info))
+        except InvalidHandle:
+            self._dirty = True
+
     def _dispatch(self) -> None:
         ws = self._ws
         try:
-            for i, sub in enumerate(self._subs):
+            for i, sub in enumerate(self._waited):
                 if ws.is_ready("subscription", i):
                     info = sub.handle.take_message(sub.msg_type, sub.raw)
                     if info is not None:
@@ -236,6 +264,8 @@ class LeanExecutor(Executor):
         self._ws.wait(int(wait * 1e9))
         if self._polled:
             self._take_polled()
+        if self._quiet:
+            self._drain_quiet()
         self._dispatch()
         if self._cold_ws is not None and not self._dirty:
             now = time.monotonic()

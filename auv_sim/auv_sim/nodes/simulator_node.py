@@ -219,10 +219,16 @@ class SimulatorNode:
 
     # ------------------------------------------------------------------ stepping
     def _publish_sample(self) -> None:
-        t_ns = self.k * self.dt_ns
+        k = self.k
+        t_ns = k * self.dt_ns
         self.odom_pub.publish(self.odom_encoder.encode(self.x, t_ns))
         self.clock_pub.publish(encode_clock(t_ns))
         self._step_started = time.monotonic()
+        if self.time_mode == "lockstep":
+            # an input this step does not wait for (already buffered, or a command on a hold step) is
+            # taken when the process wakes anyway instead of waking it (lean_executor.set_wakes)
+            self._executor.set_wakes(self.dist_sub, t_ns not in self._wrenches)
+            self._executor.set_wakes(self.cmd_sub, self._needs_command(k) and k not in self._commands)
 
     def _integrate(self, k: int, tau_ext: np.ndarray) -> bool:
         """x_{k+1} from x_k (False and exit code 4 if it is not finite)."""

@@ -1,0 +1,105 @@
+"""The controller node's command topics behind the output guard: one call publishes a command on
+every output (thrust vector first, then the wrench, the stamped thrust record, the per-thruster
+Float64 topics and, for a law's command, its internals).
+
+Outputs (auv_msgs_py.topics): <prefix>/thrusters/forces (Float64MultiArray, layout label
+thrusters:<names>), <prefix>/thruster_manager/input_stamped (WrenchStamped in the body frame of
+the frame convention; uuv_simulator's thruster-manager input, remappable with --ros-args -r),
+<prefix>/thrusters/forces_stamped (JointState effort), the per-thruster cmd_thrust topics, and
+the three controller-internal topics. Every value goes through safety.output_guard first; the
+command statistics (loop rate, saturation) count what was published.
+"""
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import numpy as np
+
+from auv_msgs_py.ros_runtime.cdr_codecs import (
+    JointStateEncoder,
+    ThrustArrayEncoder,
+    WrenchStampedEncoder,
+    encode_float64,
+    thrust_joint_state_encoder,
+)
+from auv_msgs_py.ros_runtime.participant import Participant
+from auv_msgs_py.ros_runtime.qos_profiles import topic_qos
+from auv_msgs_py.ros_runtime.wire_conventions import wrench_numbers
+from auv_msgs_py.topics import topic_name
+
+from ..safety.command_stats import CommandStats
+from ..safety.output_guard import GuardedCommand, OutputGuard
+from .internal_topics import INTERNAL_TOPIC_KEYS, internal_vectors
+
+
+class CommandOutputs:
+    """Lifecycle publishers and pre-built encoders of the command topics (created at configuration)."""
+
+    def __init__(self, run: Participant, allocation: Any, prefix: str, time_mode: str, cmd_topics: tuple[str, ...],
+                 body_frame: str, convention: str, wrench_output: str) -> None:
+        from geometry_msgs.msg import WrenchStamped
+        from sensor_msgs.msg import JointState
+        from std_msgs.msg import Float64, Float64MultiArray
+
+        out = run.output
+        self.pubs: dict[str, Any] = {
+            "thruster_forces": out(Float64MultiArray, topic_name("thruster_forces", prefix),
+                                   topic_qos("thruster_forces", time_mode), lifecycle=True),
+            "commanded_wrench": out(WrenchStamped, topic_name("commanded_wrench", prefix),
+                                    topic_qos("commanded_wrench", time_mode), lifecycle=True),
+            "thruster_forces_stamped": out(JointState, topic_name("thruster_forces_stamped", prefix),
+                                           topic_qos("thruster_forces_stamped", time_mode), lifecycle=True),
+        }
+        for key in INTERNAL_TOPIC_KEYS:
+            self.pubs[key] = out(JointState, topic_name(key, prefix), topic_qos(key, time_mode), lifecycle=True)
+        self.cmd_pubs = [out(Float64, t, topic_qos("thruster_cmd_thrust", time_mode), lifecycle=True)
+                         for t in cmd_topics]
+        names = tuple(allocation.names)
+        self.convention = convention
+        self.guard = OutputGuard(allocation.matrix, allocation.limits, wrench_output)
+        self._thrust = ThrustArrayEncoder(names)
+        self._wrench = WrenchStampedEncoder(body_frame)
+        self._record = thrust_joint_state_encoder(names, body_frame)
+        self._internal: dict[tuple[str, tuple[str, ...], str], JointStateEncoder] = {}
+        self.stats = CommandStats(time.monotonic())
+        self.guard_events = 0
+        self.guard_events_window = 0
+        self.last_guard_event = ""
+
+    def publishers(self) -> list[Any]:
+        return [*self.pubs.values(), *self.cmd_pubs]
+
+    def publish_law(self, output: Any, law: str, stamp_ns: int) -> GuardedCommand:
+        """Guard and publish a law's ControllerOutput (and its internals unless the guard zeroed it)."""
+        cmd = self.guard.guard(output.thrusts, output.tau_c)
+        if cmd.event:
+            self.guard_events += 1
+            self.guard_events_window += 1
+            self.last_guard_event = cmd.event
+        self._send(cmd, stamp_ns)
+        if output.internals and not cmd.zero:
+            for key, (labels, values, frame_id) in internal_vectors(law, output.internals).items():
+                cache_key = (key, labels, frame_id)
+                encoder = self._internal.get(cache_key)
+                if encoder is None:
+                    encoder = self._internal[cache_key] = JointStateEncoder(labels, frame_id=frame_id)
+                self.pubs[key].publish(encoder.encode(values, stamp_ns))
+        return cmd
+
+    def publish_zero(self, stamp_ns: int) -> GuardedCommand:
+        cmd = self.guard.zero()
+        self._send(cmd, stamp_ns)
+        return cmd
+
+    def _send(self, cmd: GuardedCommand, stamp_ns: int) -> None:
+        f = cmd.thrusts
+        pubs = self.pubs
+        pubs["thruster_forces"].publish(self._thrust.encode(f))
+        wrench = cmd.wrench if self.convention == "NED" else np.array(wrench_numbers(cmd.wrench.tolist(), "ENU"))
+        pubs["commanded_wrench"].publish(self._wrench.encode(wrench, stamp_ns))
+        pubs["thruster_forces_stamped"].publish(self._record.encode(f, stamp_ns))
+        if self.cmd_pubs:
+            for pub, value in zip(self.cmd_pubs, f.tolist()):
+                pub.publish(encode_float64(value))
+        self.stats.record(saturated=not cmd.zero and self.guard.saturated(f), zero=cmd.zero)
