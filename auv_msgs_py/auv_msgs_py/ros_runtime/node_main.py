@@ -10,9 +10,12 @@ SIGINT / SIGTERM stop the loop after the callback in progress, the node's ``fini
 (waits until reliable readers acknowledged what it published) and the process exits 0.
 
 Shutdown order (notes/ros_from_pip.md): executor shutdown, node destroyed, then rclpy.shutdown.
+Before spinning, the objects built at start are frozen out of the cyclic garbage collector
+(gc.freeze), so its full passes stay short during a run.
 """
 from __future__ import annotations
 
+import gc
 import signal
 import sys
 import traceback
@@ -107,6 +110,11 @@ def run_node(prog: str, doc: str, factory: Callable[[Any], Any], argv: Sequence[
         start = getattr(node, "start", None)
         if start is not None:
             start(executor)
+        # Everything built so far (rclpy, numpy, scipy, the models) lives as long as the process:
+        # keep it out of the cyclic collector, whose full passes over it would otherwise stall
+        # lockstep steps for tens of milliseconds now and then.
+        gc.collect()
+        gc.freeze()
         if not stop_signal["received"]:
             executor.spin()
         code = getattr(node, "exit_code", None) or EXIT_OK
