@@ -7,7 +7,9 @@ simulated (25 001 samples). Baseline measured in the same run: one `auv-experime
 ensembles (auv_eval.sweeps.batched_loop) on all cores and writes its outputs. Target: sweep time
 <= 10 x one run (with 2 cores, process parallelism alone would give about 128 x). On a machine shared
 with other work the wall times drift; the CPU-time ratio (the sweep's busiest worker plus the parent's
-own CPU time, vs the single run's CPU time) is printed next to the wall-time ratio.
+own CPU time, vs the single run's CPU time) is printed next to the wall-time ratio, and a paired
+in-process estimate: the best of 3 alternating short runs of one ensemble (one worker's share) and of
+one scalar run, which filters out the other load.
 Run: .venv/bin/python bench/bench_sweep.py [--seeds N] [--duration S] [--jobs N]
 """
 from __future__ import annotations
@@ -18,9 +20,10 @@ import tempfile
 import time
 from pathlib import Path
 
-from auv_eval.experiment import run_controller
+from auv_eval.experiment import run_controller, simulate
 from auv_eval.scenario import Overrides, resolve_scenario
-from auv_eval.sweep import SweepSpec, default_jobs, run_sweep
+from auv_eval.sweep import MAX_BATCH, SweepSpec, default_jobs, run_sweep
+from auv_eval.sweeps.batched_loop import run_batched_loop
 
 TARGET_RATIO = 10.0
 
@@ -30,6 +33,7 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=256)
     parser.add_argument("--duration", type=float, default=None, help="simulated seconds (default: the paper's 125)")
     parser.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
+    parser.add_argument("--paired-duration", type=float, default=10.0, help="simulated s of the paired estimate")
     args = parser.parse_args()
     jobs = args.jobs or default_jobs()
     sc = resolve_scenario("paper_noise", "paper", Overrides(duration=args.duration, controller="mrafc"))
@@ -64,8 +68,27 @@ def main() -> None:
               f"~{args.seeds / jobs:.0f} x)")
         print(f"CPU-time ratio (busiest worker + parent) / one run: {cpu_ratio:.2f} x "
               f"(process start-up and scheduling waits not included)")
+        paired(args.seeds, jobs, args.paired_duration)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
+
+
+def paired(seeds: int, jobs: int, duration: float) -> None:
+    """Best of 3 alternating in-process timings of one worker's ensemble and of one scalar run."""
+    per_worker = min(MAX_BATCH, -(-seeds // jobs))
+    sc = resolve_scenario("paper_noise", "paper", Overrides(duration=duration, controller="mrafc"))
+    ens, one = [], []
+    for _ in range(3):
+        t0 = time.perf_counter()
+        run_batched_loop(sc, "mrafc", list(range(per_worker)))
+        ens.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        simulate(sc, "mrafc")
+        one.append(time.perf_counter() - t0)
+    rounds = -(-seeds // (per_worker * jobs))
+    est = rounds * min(ens) / min(one)
+    print(f"paired estimate ({duration:g} s runs, best of 3): ensemble of {per_worker} {min(ens):.2f} s, one run "
+          f"{min(one):.2f} s -> {seeds} seeds on {jobs} cores ~ {est:.2f} x one run (+ process start-up)")
 
 
 if __name__ == "__main__":

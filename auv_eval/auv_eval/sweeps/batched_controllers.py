@@ -281,14 +281,15 @@ class BatchedMrafc(_Batched):
         b = x_meas.shape[0]
         x_m = self.x_m
         x_ref = reference_states(eta_ref, nu_ref, self.config.reference, x_m[:, :2])
-        mu_m = normalized_memberships(x_m[:, 5])
+        # Memberships of the model's and the measured yaw in one call (elementwise: the same numbers).
+        mu = normalized_memberships(np.concatenate((x_m[:, 5], x_meas[:, 5])))
+        mu_m, mu_p = mu[:b], mu[b:]
         e_m = x_m - x_ref
         r = matvec(self.Kr, -e_m)
         xm_dot = matvec(vecmat(mu_m, self.Am_flat).reshape(b, 12, 12), e_m)
         ex = x_meas - x_ref
         G_mix = vecmat(mu_m, self.G)
         tau_c = matvec(G_mix[:, 72:].reshape(b, 6, 6), r) - matvec(G_mix[:, :72].reshape(b, 6, 12), ex)  # eq. 34
-        mu_p = normalized_memberships(x_meas[:, 5])
         w = G_dir = step_norm = None
         if self.config.adaptation_gain != 0.0:
             e = x_meas - x_m

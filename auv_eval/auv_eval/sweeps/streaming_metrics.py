@@ -23,12 +23,14 @@ _ANGLES = slice(ANGLE_INDICES[0], ANGLE_INDICES[-1] + 1)
 assert tuple(range(6)[_ANGLES]) == tuple(ANGLE_INDICES), "the angle columns of eta are contiguous"
 
 
-def _errors(eta: np.ndarray, ref: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(wrapped, raw) eta - ref for (B, 6) arrays (metrics.tracking_error row by row)."""
-    raw = eta - ref
-    wrapped = raw.copy()
-    wrapped[:, _ANGLES] = wrap_to_pi(raw[:, _ANGLES])
-    return wrapped, raw
+def _errors(eta: np.ndarray, refs: tuple[np.ndarray, ...]) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """([wrapped], [raw]) eta - ref for (B, 6) arrays and each ref (metrics.tracking_error row by row;
+    the angles of all of them wrapped in one call, elementwise: the same numbers)."""
+    raws = [eta - ref for ref in refs]
+    stacked = np.concatenate(raws, axis=0)
+    stacked[:, _ANGLES] = wrap_to_pi(stacked[:, _ANGLES])
+    b = eta.shape[0]
+    return [stacked[i * b:(i + 1) * b] for i in range(len(refs))], raws
 
 
 class StreamingMetrics:
@@ -54,8 +56,7 @@ class StreamingMetrics:
         (6,), saturated thrusts (B, 6); ``active`` (B,) marks the runs that log this step."""
         eta = x[:, :6]
         ref = x_ref[:, :6]
-        e, raw = _errors(eta, ref)
-        g, _ = _errors(eta, guidance_eta_ref)
+        (e, g), (raw, _) = _errors(eta, (ref, np.broadcast_to(guidance_eta_ref, eta.shape)))
         e2, raw2, g2, ae = e * e, raw * raw, g * g, np.abs(e)
         sat = np.any(np.abs(thrusts) >= self.at_limit, axis=1)
         d = eta[:, :3] - ref[:, :3]
