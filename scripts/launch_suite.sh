@@ -241,6 +241,7 @@ start simulator auv_sim simulator_node "${common[@]}" "use_sim_time:=false" "wai
 counts_file="${bag}_counts.json"
 t_start=$SECONDS
 last_shown=-1
+last_line=$SECONDS
 progress() {
     local done_n=0
     if [ -f "$counts_file" ]; then
@@ -252,7 +253,8 @@ progress() {
         if [ -t 2 ]; then
             printf '\rlaunch_suite: %d / %d samples recorded (%d%%), %ds ' "$done_n" "$n_samples" \
                 $((done_n * 100 / n_samples)) $((SECONDS - t_start)) >&2
-        else
+        elif [ $((SECONDS - last_line)) -ge 10 ]; then  # not a terminal: a line every 10 s
+            last_line=$SECONDS
             printf 'launch_suite: %d / %d samples recorded, %ds\n' "$done_n" "$n_samples" $((SECONDS - t_start)) >&2
         fi
     fi

@@ -3,23 +3,23 @@
 Why its own recorder: ``ros2 bag`` / rosbag2_py are not available from PyPI, and the suite's bags
 must be ordered by simulated time so that a lockstep run over DDS gives the same bag as the
 in-process runner. Each message is taken serialized (``raw=True``), its padding zeroed
-(cdr_padding.CanonicalBytes, the canonical bytes of auv_msgs_py.cdr, as the runner's bag writer
-does) and written with bag time =
-``header.stamp`` (``Clock.clock`` for /clock; for the header-less Float64MultiArray / Float64
-topics the stamp of the JointState thrust record their publisher sends with them, paired by DDS
-publication sequence number, recording/sequence_pairing.py; without such a sibling, the /clock
-value current when they were published, matched by DDS source timestamps to /clock and the true
-odometry, recording/clock_association.py).
+(cdr_padding.CanonicalBytes: the canonical bytes of auv_msgs_py.cdr, as the runner's bag writer
+writes them) and stored with bag time = ``header.stamp``; ``Clock.clock`` for /clock; for the
+header-less Float64MultiArray / Float64 commands the stamp of the JointState thrust record their
+publisher sends with them, paired by DDS publication sequence number (recording/sequence_pairing.py),
+or without such a sibling the /clock value current when they were published, matched by DDS
+source timestamps to /clock and the true odometry (recording/clock_association.py).
 
 Parameters: ``bag_path`` (required, must not exist), ``topic_prefix``, ``scenario_file`` (only its
 ``simulation.time_mode``: realtime odometry is best-effort), ``time_mode`` (overrides the file),
-``flush_period`` (s, MCAP chunk close period = what a SIGKILL can lose), ``counts_file`` (default
-``<bag>_counts.json``; it also keeps the publisher's wall time of the first and last /clock,
-``clock_source_first_ns`` / ``clock_source_last_ns``, for speed measurements), ``record_diagnostics`` (default true; /diagnostics carries the nodes'
-health messages, whose number depends on the nodes, not on the simulation), ``batch_period``
-(0.005 s; with the process niceness, DEFAULT_NICENESS, it keeps the recorder off the lockstep
-critical path). SIGINT / SIGTERM: take what DDS still holds,
-close the bag (summary + metadata.yaml), write the counts, exit 0.
+``flush_period`` (1.0 s: MCAP chunk close period = what a SIGKILL can lose), ``counts_file``
+(default ``<bag>_counts.json``, rewritten at every flush; it also keeps the publisher's wall time
+of the first and last /clock, ``clock_source_first_ns`` / ``clock_source_last_ns``, for speed
+measurements), ``record_diagnostics`` (true; /diagnostics carries the nodes' health messages,
+whose number depends on the nodes, not on the simulation), ``batch_period`` (0.005 s; with the
+process niceness DEFAULT_NICENESS it keeps the recorder off the lockstep critical path).
+SIGINT / SIGTERM: take what DDS still holds, close the bag (summary + metadata.yaml), write the
+counts, exit 0.
 """
 from __future__ import annotations
 
@@ -92,10 +92,10 @@ class RecorderNode(Node):
     """Subscribes to the suite's topics and writes them to one bag; ``take_available`` in a loop, ``close()`` once.
 
     Messages are taken with a wait set of the node's own (no executor): per wake-up every ready
-    subscription is drained, /clock first. rclpy's executor costs ~60-80 us per callback, which
-    at ~17 messages per lockstep step capped the recorder near 1000 steps/s and, on two cores,
-    starved the DDS receive threads enough to lose samples; the take loop costs ~10 us per message.
-    The node has no parameter services (nothing to set at run time).
+    subscription is drained, /clock first. rclpy's SingleThreadedExecutor needed about twice the
+    CPU per message here (4.3 s against 2.5 s for ~40 000-50 000 messages at ~17 per lockstep
+    step), CPU the lockstep critical path needs on a small machine. The node has no parameter
+    services (nothing to set at run time).
     """
 
     def __init__(self, **kwargs: Any) -> None:
