@@ -114,8 +114,8 @@ group_alive() { kill -0 "$1" 2>/dev/null || kill -0 -- "-$1" 2>/dev/null; }
 # signal_group SIG PID: the whole group, or just the leader if it has not called setsid yet.
 signal_group() { kill -s "$1" -- "-$2" 2>/dev/null || kill -s "$1" "$2" 2>/dev/null; }
 
-# stop_group NODE SIGNAL_SEQUENCE...: send each signal to the node's process group, waiting
-# STOP_WAIT seconds (polled) after each, until the group is gone.
+# stop_group NODE: SIGINT to the node's process group, then SIGTERM, then SIGKILL, each after the
+# previous one had STOP_WAIT_INT / STOP_WAIT_TERM seconds (polled) to end the group.
 STOP_WAIT_INT=${STOP_WAIT_INT:-8}
 STOP_WAIT_TERM=${STOP_WAIT_TERM:-4}
 stop_group() {
@@ -153,6 +153,7 @@ on_exit() {
     local status=$?
     trap - EXIT INT TERM HUP
     cleaning=1
+    [ -n "${facts_pid:-}" ] && kill "$facts_pid" 2>/dev/null
     stop_all
     exit "$status"
 }
@@ -300,11 +301,13 @@ if [ "$sim_status" != 0 ]; then
 fi
 
 # ---------------------------------------------------------------- stop the others, recorder last
+stoppers=()
 for node in "${started[@]}"; do
     [ "$node" = recorder ] || [ "$node" = simulator ] && continue
-    stop_group "$node" &
+    stop_group "$node" & stoppers+=($!)
 done
-wait $(for node in "${started[@]}"; do [ "$node" = recorder ] || [ "$node" = simulator ] || echo "${pid_of[$node]}"; done) 2>/dev/null
+wait "${stoppers[@]}" 2>/dev/null
+# The recorder takes what DDS still holds (up to its DRAIN_MAX_S), then closes the bag.
 signal_group INT "${pid_of[recorder]}"
 rec_status=0
 for _ in $(seq 1 300); do group_alive "${pid_of[recorder]}" || break; sleep 0.1; done

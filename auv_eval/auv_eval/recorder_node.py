@@ -61,8 +61,8 @@ DEFAULT_BATCH_PERIOD_S = 0.005
 DEFAULT_NICENESS = 10
 #: After a stop request, keep taking until DDS has been quiet this long (s) ...
 DRAIN_QUIET_S = 0.3
-#: ... but no longer than this (s).
-DRAIN_MAX_S = 5.0
+#: ... but no longer than this (s; a niced recorder on a busy machine may be seconds behind).
+DRAIN_MAX_S = 15.0
 
 
 def subscription_qos(spec: TopicSpec, realtime: bool) -> QoSProfile:
