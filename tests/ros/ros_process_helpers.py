@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import os
 import signal
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -74,10 +73,3 @@ def launch_command(scenario: str, controller: str, out: Path, domain: int, durat
     if duration is not None:
         cmd += ["--duration", str(duration)]
     return cmd + (extra or [])
-
-
-def run_launch(scenario: str, controller: str, out: Path, domain: int, duration: float | None = None,
-               timeout: float = 150) -> subprocess.CompletedProcess:
-    """Run scripts/launch_suite.sh to completion."""
-    return subprocess.run(launch_command(scenario, controller, out, domain, duration), env=ros_env(domain),
-                          capture_output=True, text=True, timeout=timeout)

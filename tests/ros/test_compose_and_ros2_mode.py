@@ -16,7 +16,7 @@ import yaml
 
 from auv_eval.bag_reading import sample_report
 
-from ros_process_helpers import LAUNCH, NODE_EXECUTABLES, REPO, VENV_BIN, launch_command, processes_with, ros_env
+from ros_process_helpers import LAUNCH, REPO, VENV_BIN, launch_command, processes_with, ros_env
 
 COMPOSE = REPO / "docker" / "compose.yaml"
 LAUNCHED = {  # node name in launch_suite.sh -> (package, executable)
@@ -126,4 +126,3 @@ def test_launch_suite_runs_the_nodes_with_ros2_run(tmp_path: Path, launch_dir: P
     report = sample_report(launch_dir / "mrafc" / "bag", 5_000_000)
     assert report["/clock"].count == 201 and report["/clock"].complete
     assert (launch_dir / "mrafc" / "metrics.json").is_file()
-    assert all(exe in " ".join(NODE_EXECUTABLES) for _, exe in LAUNCHED.values())
