@@ -28,13 +28,14 @@ Lockstep protocol (step semantics of docs/dev/scenario_contract.md):
   1. start-up gate: publish nothing until odometry/true and /clock have their readers (counts
      above) and both subscriptions have a publisher; the peers subscribe to their inputs only after
      their own outputs are matched, so this gate opens when the whole graph is connected;
-  2. step k = 0 .. N: publish odometry/true x_k then /clock t_k; wait for the disturbance wrench
+  2. step k = 0 .. N: publish /clock t_k then odometry/true x_k (so everything of step k follows
+     /clock t_k); wait for the disturbance wrench
      stamped t_k and, when the controller runs at k (k % (control_period / dt) == 0) or k = N, for
      the controller's command of step k (the (k + 1)-th thruster_forces message: the controller
      publishes exactly one per step, held values between its evaluations); otherwise hold the last
      command; then x_{k+1} = Plant.step(x_k, f_k, dt, tau_ext(t_k));
   3. after the sample and the inputs of step N: flush (wait until readers acknowledged), exit 0.
-Realtime: a wall timer of period dt / realtime_factor publishes x_k, /clock t_k, then integrates
+Realtime: a wall timer of period dt / realtime_factor publishes /clock t_k, x_k, then integrates
 with the newest command and wrench received (zero before the first); exits after step N.
 
 Exit codes: 0 run complete (or SIGINT/SIGTERM); 2 bad scenario file or parameter (one line naming
@@ -221,8 +222,10 @@ class SimulatorNode:
     def _publish_sample(self) -> None:
         k = self.k
         t_ns = k * self.dt_ns
-        self.odom_pub.publish(self.odom_encoder.encode(self.x, t_ns))
+        # /clock first: every message of step k is then published after /clock t_k (a recorder stamps
+        # header-less messages by the /clock before them), whatever the reference node's lead.
         self.clock_pub.publish(encode_clock(t_ns))
+        self.odom_pub.publish(self.odom_encoder.encode(self.x, t_ns))
         self._step_started = time.monotonic()
         if self.time_mode == "lockstep":
             # an input this step does not wait for (already buffered, or a command on a hold step) is
