@@ -292,8 +292,23 @@ def drain(node: RecorderNode) -> None:
             break
 
 
+EXIT_OK, EXIT_RUNTIME_ERROR, EXIT_CONFIG_ERROR = 0, 1, 2
+
+
 def main(args: list[str] | None = None) -> int:
-    """Entry point ``recorder_node``: record until SIGINT/SIGTERM, then close the bag cleanly."""
+    """Entry point ``recorder_node``: record until SIGINT/SIGTERM, then close the bag cleanly.
+
+    ``--help``: this module's description, exit 0. Exit codes: 0 bag closed; 2 bad parameter (one
+    line on stderr); 1 unexpected error (the bag is still closed if it was opened).
+    """
+    argv = sys.argv[1:] if args is None else list(args)
+    if "--ros-args" in argv:
+        own = argv[: argv.index("--ros-args")]
+    else:
+        own = argv
+    if "-h" in own or "--help" in own:
+        print(f"usage: recorder_node --ros-args -p bag_path:=DIR [-p name:=value ...]\n\n{__doc__}")
+        return EXIT_OK
     stop: list[int] = []
 
     def on_signal(signum: int, _frame: Any) -> None:
@@ -302,18 +317,26 @@ def main(args: list[str] | None = None) -> int:
     niceness = int(os.environ.get("AUV_RECORDER_NICENESS", DEFAULT_NICENESS))
     if niceness > 0:
         os.nice(niceness)
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    except Exception as exc:  # noqa: BLE001 - rcl's error for malformed --ros-args
+        print(f"recorder_node: configuration error: {exc}", file=sys.stderr)
+        return EXIT_CONFIG_ERROR
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
     node: RecorderNode | None = None
     status = 0
     try:
-        node = RecorderNode()
+        try:
+            node = RecorderNode()
+        except ValueError as exc:
+            print(f"recorder_node: configuration error: {exc}", file=sys.stderr)
+            return EXIT_CONFIG_ERROR
         record_until(node, lambda: bool(stop), node.batch_period)
         drain(node)
     except Exception as exc:  # noqa: BLE001 - report, still close the bag below
         print(f"recorder_node: {type(exc).__name__}: {exc}", file=sys.stderr)
-        status = 1
+        status = EXIT_RUNTIME_ERROR
     finally:
         if node is not None:
             node.close()

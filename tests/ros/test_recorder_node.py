@@ -164,3 +164,12 @@ def test_sigkill_leaves_a_bag_salvaged_up_to_about_one_second_before_the_kill(
     assert lost_s <= 1.2
     for topic in (ODOM, FORCES, FORCES_STAMPED):
         assert report[topic].count == kept and report[topic].complete
+
+
+def test_a_missing_bag_path_is_a_one_line_configuration_error(domain_id: int) -> None:
+    proc = subprocess.run([str(VENV_BIN / "recorder_node"), "--ros-args", "-p", "flush_period:=1.0"],
+                          env=ros_env(domain_id), capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2
+    assert proc.stderr.strip().splitlines()[-1] == (
+        "recorder_node: configuration error: parameter bag_path is required (a directory that does not exist yet)")
+    assert "Traceback" not in proc.stderr
