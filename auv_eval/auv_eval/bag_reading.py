@@ -15,7 +15,8 @@ header.stamp) and adds what a bag written over DDS needs:
 * ``compare_bags``: per topic, payload bytes equal message by message, and the largest difference
   of the decoded numbers where they are not.
 * ``metrics_document``: metrics.json of a bag (bag_metrics.metrics_from_bag) with the run
-  information the in-process runner writes.
+  information the in-process runner writes; on ``aligned_copy`` (every per-sample topic cut to
+  the samples they all have) when realtime gaps or a run-time switch of law leave them unequal.
 
 CLI (used by scripts/launch_suite.sh): ``python -m auv_eval.bag_reading metrics [--check] --bag B
 --scenario S --out M`` and ``python -m auv_eval.bag_reading check --bag B --scenario S`` (exit 3:
