@@ -102,4 +102,4 @@ class CommandOutputs:
         if self.cmd_pubs:
             for pub, value in zip(self.cmd_pubs, f.tolist()):
                 pub.publish(encode_float64(value))
-        self.stats.record(saturated=not cmd.zero and self.guard.saturated(f), zero=cmd.zero)
+        self.stats.record(saturated=cmd.saturated, zero=cmd.zero)

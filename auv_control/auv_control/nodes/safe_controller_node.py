@@ -469,13 +469,15 @@ class ControllerNode(LifecycleNode):
             x_fb = np.array(self.continuity.apply(self._state(feedback)), dtype=np.float64)
         safety = self.supervisor.evaluate(None)  # lockstep: the stamps are the clock, only validity counts
         self._publish_diagnostics_on_change()
-        if safety.verdict is Verdict.RUN and self.outputs is not None:
+        if safety.verdict is Verdict.SILENT or self.outputs is None:
+            return
+        if safety.verdict is Verdict.RUN:
             assert x_fb is not None
             decision = self.decisions.decide(k, True)
             if decision.action is Action.SKIP:
                 return
             self._evaluate(decision, safety.reset_law, (k * self.dt_ns) * 1e-9, x_fb, inputs, stamp_ns, k)
-        elif safety.verdict is Verdict.ZERO and self.outputs is not None:
+        else:
             self.outputs.publish_zero(stamp_ns)
             self._warn(f"zero:{safety.reason}", f"step {k}: zero thrust: {safety.reason}")
         if k == self.n_steps:

@@ -11,6 +11,7 @@ bit. Pure: numpy only.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -21,12 +22,14 @@ WRENCH_OUTPUTS: tuple[str, ...] = ("demand", "achieved")
 
 @dataclass(frozen=True)
 class GuardedCommand:
-    """What is published: thrusts (n,), wrench (6,), and why the guard intervened ('' if it did not)."""
+    """What is published: thrusts (n,), wrench (6,), why the guard intervened ('' if it did not), whether
+    it is the zero command, and whether any thrust is at its limit (within 1e-9 relative)."""
 
     thrusts: np.ndarray
     wrench: np.ndarray
     event: str = ""
     zero: bool = False
+    saturated: bool = False
 
 
 class OutputGuard:
@@ -48,6 +51,8 @@ class OutputGuard:
         self.wrench_output = wrench_output
         #: Largest |component| of an achievable wrench per axis: sum_j |T_ij| limit_j.
         self.wrench_bound = np.abs(T) @ lim
+        self._bounds = list(zip((-lim).tolist(), lim.tolist()))
+        self._saturation = (lim * (1.0 - 1e-9)).tolist()
         self._zero_f = np.zeros(self.count)
         self._zero_w = np.zeros(6)
 
@@ -55,7 +60,8 @@ class OutputGuard:
         return GuardedCommand(self._zero_f.copy(), self._zero_w.copy(), event, zero=True)
 
     def guard(self, thrusts: Sequence[float] | np.ndarray, tau_c: Sequence[float] | np.ndarray) -> GuardedCommand:
-        """The publishable version of a law's (thrusts, tau_c)."""
+        """The publishable version of a law's (thrusts, tau_c). Values already in range are returned as
+        they are (no copy): the common case costs a few comparisons per thruster."""
         try:
             f = np.asarray(thrusts, dtype=np.float64).reshape(-1)
             tau = np.asarray(tau_c, dtype=np.float64).reshape(-1)
@@ -64,18 +70,23 @@ class OutputGuard:
         if f.size != self.count or tau.size != 6:
             return self.zero(f"command has {f.size} thrusts and {tau.size} wrench values "
                              f"(expected {self.count} and 6): zero thrust")
-        if not np.all(np.isfinite(f)):
-            return self.zero("non-finite thrust: zero thrust")
-        clipped = np.minimum(np.maximum(f, self.lower), self.upper)
-        event = "thrust outside the limits: clipped" if not np.array_equal(clipped, f) else ""
+        values = f.tolist()
+        event = ""
+        if not all(lo <= u <= hi for u, (lo, hi) in zip(values, self._bounds)):  # NaN fails every comparison
+            if not all(map(math.isfinite, values)):
+                return self.zero("non-finite thrust: zero thrust")
+            f = np.minimum(np.maximum(f, self.lower), self.upper)
+            values = f.tolist()
+            event = "thrust outside the limits: clipped"
+        saturated = any(abs(u) >= s for u, s in zip(values, self._saturation))
         if self.wrench_output == "achieved":
-            wrench = np.minimum(np.maximum(self.T @ clipped, -self.wrench_bound), self.wrench_bound)
+            wrench = np.minimum(np.maximum(self.T @ f, -self.wrench_bound), self.wrench_bound)
         else:
-            if not np.all(np.isfinite(tau)):
+            if not all(map(math.isfinite, tau.tolist())):
                 return self.zero("non-finite wrench demand: zero thrust")
             wrench = tau
-        return GuardedCommand(clipped, wrench, event)
+        return GuardedCommand(f, wrench, event, saturated=saturated)
 
     def saturated(self, thrusts: np.ndarray) -> bool:
         """True if any thrust is at its limit (within 1e-9 relative)."""
-        return bool(np.any(np.abs(thrusts) >= self.upper * (1.0 - 1e-9)))
+        return any(abs(u) >= s for u, s in zip(np.asarray(thrusts, dtype=np.float64).tolist(), self._saturation))
