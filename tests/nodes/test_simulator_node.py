@@ -123,7 +123,7 @@ def test_peers_missing_at_start_up_is_exit_3_naming_them(start_node, peer, scena
     assert wait_exit(node, peer, timeout=20.0) == 3
     out = node.output
     assert "/auv/thrusters/forces has 0 of 1 publishers (controller)" in out
-    assert "/auv/odometry/true has 0 of 1 readers" in out
+    assert "/auv/odometry/true has 0 of 1 reliable readers (noise injector)" in out
 
 
 def test_realtime_mode_is_paced_by_the_wall_clock(start_node, peer, scenario) -> None:
@@ -146,3 +146,15 @@ def test_realtime_mode_is_paced_by_the_wall_clock(start_node, peer, scenario) ->
     wall = states[-1][0] - states[0][0]
     assert wall == pytest.approx((stamps[-1] - stamps[0]) * 1e-9, rel=0.5)  # ~1 simulated s per wall s
     assert conv.odometry_to_state(states[-1][1])[6] > 0.0  # the surge thrust accelerated the vehicle
+
+
+def test_a_best_effort_monitor_does_not_open_the_gate(start_node, peer, scenario) -> None:
+    """A plotter reading odometry/true best-effort is not the noise injector: the simulator keeps waiting."""
+    node = start_node("auv_sim.nodes.simulator_node", scenario_file=scenario(), startup_timeout=2.0,
+                      expected_clock_readers=0)
+    got: list[Odometry] = []
+    peer.node.create_subscription(Odometry, "/auv/odometry/true", got.append, topic_qos("odom_true", "realtime"))
+    peer.node.create_publisher(Float64MultiArray, "/auv/thrusters/forces", lockstep_qos())
+    peer.node.create_publisher(WrenchStamped, "/auv/disturbance/wrench", lockstep_qos())
+    assert wait_exit(node, peer, timeout=20.0) == 3
+    assert got == [] and "0 of 1 reliable readers" in node.output

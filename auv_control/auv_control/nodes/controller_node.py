@@ -271,10 +271,12 @@ class ControllerNode(LifecycleNode):
 
     def _open_gate(self) -> None:
         rec = 1 if self.common.wait_for_recorder else 0
-        reqs = [PublisherReaders(self._pubs["thruster_forces"], 1 + rec, "simulator" + (" + recorder" if rec else ""))]
+        graph = self if self.time_mode == "lockstep" else None  # lockstep: count reliable readers only
+        reqs = [PublisherReaders(self._pubs["thruster_forces"], 1 + rec, "simulator" + (" + recorder" if rec else ""),
+                                 graph)]
         if rec:
-            reqs += [PublisherReaders(p, 1, "recorder") for k, p in self._pubs.items() if k != "thruster_forces"]
-            reqs += [PublisherReaders(p, 1, "recorder") for p in self._cmd_pubs]
+            reqs += [PublisherReaders(p, 1, "recorder", graph) for k, p in self._pubs.items() if k != "thruster_forces"]
+            reqs += [PublisherReaders(p, 1, "recorder", graph) for p in self._cmd_pubs]
         self.run.open_gate(self._executor, reqs, self.common.startup_timeout, self._subscribe)
 
     def _subscribe(self) -> None:

@@ -6,11 +6,10 @@ first, waits until every output has its readers (writer-side matched counts: the
 delivery certain), and only then subscribes to its inputs ("downstream first"). Readiness thus
 propagates up the graph to the simulator, which publishes step 0 only when its own gate opens.
 
-/clock is special: a use_sim_time node's TimeSource also subscribes to it (best effort; the suite's
-own nodes drop that reader, sim_clock.StepClock, but the recorder or a tool may have one), so a
-matched count alone cannot tell whether the nodes that step on /clock (reference, disturbance,
-recorder: reliable readers) are there. ``ClockReaders`` requires that many RELIABLE /clock readers
-in the ROS graph and that the writer has matched at least every /clock reader the graph lists.
+Only RELIABLE readers count (given the node, ``PublisherReaders(..., node)``; the lockstep nodes
+always give it): every lockstep consumer is reliable, while a best-effort monitor (a plotter, a
+use_sim_time TimeSource on /clock) must not open a gate in a consumer's place. The reliable
+readers come from the ROS graph, and the writer must also have matched every reader the graph lists.
 A gate opens after its requirements held on two consecutive checks (graph and match information
 arrive separately), or fails after ``timeout`` seconds with one line naming what is missing.
 """
@@ -28,17 +27,33 @@ class Requirement(Protocol):
 
 @dataclass
 class PublisherReaders:
-    """``publisher`` has matched at least ``minimum`` readers (``who`` names them for the error)."""
+    """``publisher`` has matched at least ``minimum`` RELIABLE readers (``who`` names them for the error).
+
+    Lockstep consumers are reliable; counting only those keeps a best-effort monitor (a plotter, a
+    ``ros2 topic echo --qos-reliability best_effort``) from opening the gate in a consumer's place.
+    The reliable readers are taken from the ROS graph, and the writer must also have matched every
+    reader the graph lists (graph and match information arrive separately).
+    """
 
     publisher: Any
     minimum: int
     who: str
+    node: Any = None
 
     def missing(self) -> str | None:
-        n = self.publisher.get_subscription_count()
-        if n >= self.minimum:
-            return None
-        return f"{self.publisher.topic_name} has {n} of {self.minimum} readers ({self.who})"
+        matched = self.publisher.get_subscription_count()
+        topic = self.publisher.topic_name
+        if self.node is None:
+            return None if matched >= self.minimum else f"{topic} has {matched} of {self.minimum} readers ({self.who})"
+        from rclpy.qos import ReliabilityPolicy
+
+        infos = self.node.get_subscriptions_info_by_topic(topic)
+        reliable = sum(1 for i in infos if i.qos_profile.reliability == ReliabilityPolicy.RELIABLE)
+        if reliable < self.minimum:
+            return f"{topic} has {reliable} of {self.minimum} reliable readers ({self.who})"
+        if matched < len(infos):
+            return f"{topic}: {matched} of the {len(infos)} readers in the graph matched so far"
+        return None
 
 
 @dataclass
@@ -56,27 +71,9 @@ class SubscriptionWriters:
         return f"{self.subscription.topic_name} has {n} of {self.minimum} publishers ({self.who})"
 
 
-@dataclass
-class ClockReaders:
-    """At least ``reliable_minimum`` reliable readers of ``publisher``'s topic in the graph, all matched."""
-
-    node: Any
-    publisher: Any
-    reliable_minimum: int
-    who: str
-
-    def missing(self) -> str | None:
-        from rclpy.qos import ReliabilityPolicy
-
-        topic = self.publisher.topic_name
-        infos = self.node.get_subscriptions_info_by_topic(topic)
-        reliable = sum(1 for i in infos if i.qos_profile.reliability == ReliabilityPolicy.RELIABLE)
-        matched = self.publisher.get_subscription_count()
-        if reliable < self.reliable_minimum:
-            return f"{topic} has {reliable} of {self.reliable_minimum} reliable readers ({self.who})"
-        if matched < len(infos):
-            return f"{topic}: {matched} of the {len(infos)} readers in the graph matched so far"
-        return None
+def ClockReaders(node: Any, publisher: Any, reliable_minimum: int, who: str) -> PublisherReaders:  # noqa: N802
+    """/clock readers: at least ``reliable_minimum`` reliable ones, and every reader matched (see the module doc)."""
+    return PublisherReaders(publisher, reliable_minimum, who, node)
 
 
 class StartupGate:

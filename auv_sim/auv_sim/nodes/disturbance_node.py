@@ -95,7 +95,7 @@ class DisturbanceNode:
     def start(self, executor: Any) -> None:
         rec = 1 if self.common.wait_for_recorder else 0
         who = "simulator" + (" + recorder" if rec else "")
-        self.run.open_gate(executor, [PublisherReaders(self.pub, 1 + rec, who)], self.common.startup_timeout,
+        self.run.open_gate(executor, [PublisherReaders(self.pub, 1 + rec, who, self.node if self.time_mode == "lockstep" else None)], self.common.startup_timeout,
                            self._subscribe)
         self.run.watch_upstream(executor)
 

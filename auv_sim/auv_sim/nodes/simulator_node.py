@@ -162,7 +162,8 @@ class SimulatorNode:
     def start(self, executor: Any) -> None:
         self._executor = executor
         requirements = [
-            PublisherReaders(self.odom_pub, self.n_odom, self._who_odom),
+            PublisherReaders(self.odom_pub, self.n_odom, self._who_odom,
+                             self.node if self.time_mode == "lockstep" else None),
             ClockReaders(self.node, self.clock_pub, self.n_clock, self._who_clock),
             SubscriptionWriters(self.cmd_sub, 1, "controller"),
             SubscriptionWriters(self.dist_sub, 1, "disturbance injector"),
