@@ -133,8 +133,9 @@ class RecorderNode(Node):
         recorded_keys = {s.key for s in topics.values()}
         for sibling in set(HEADERLESS_SIBLINGS.values()) & recorded_keys:
             self._pairing[sibling] = SequencePairing()
-        # /clock first: header-less messages are released by the /clock that follows them.
-        order = sorted(topics, key=lambda n: topics[n].key != "clock")
+        # /clock and the stamped siblings first: held header-less messages are released by them.
+        first = {"clock", *HEADERLESS_SIBLINGS.values()}
+        order = sorted(topics, key=lambda n: topics[n].key not in first)
         self._entries: list[tuple[Any, Any, Callable[[bytes, Any], None]]] = []
         for name in order:
             spec = topics[name]

@@ -148,9 +148,16 @@ def test_header_less_messages_take_the_stamp_of_the_sibling_with_their_sequence_
     assert p.add_sibling(2, DT_NS) == []
     assert p.add_item(1, "port#1") == [(0, "port#1")]
     assert p.add_item(2, "port#2") == [(DT_NS, "port#2")]
-    # a writer whose sibling never comes: held, then reported as overflowing
+    # a recorder lagging behind: many items wait, but siblings do come, so no fallback
     for seq in (10, 11, 12, 13):
-        assert p.add_item(seq, f"orphan#{seq}") == []
-    assert p.overflowing
-    assert p.take_unpaired() == ["orphan#10", "orphan#11", "orphan#12", "orphan#13"]
-    assert p.pending_count == 0 and not p.overflowing
+        assert p.add_item(seq, f"late#{seq}") == []
+    assert p.pending_count == 4 and not p.overflowing
+    assert p.add_sibling(10, 9 * DT_NS) == [(9 * DT_NS, "late#10")]
+    assert p.take_unpaired() == ["late#11", "late#12", "late#13"]
+    # a writer whose sibling never comes: held, then reported as overflowing
+    q: SequencePairing[str] = SequencePairing(max_unpaired=3)
+    for seq in (1, 2, 3, 4):
+        assert q.add_item(seq, f"orphan#{seq}") == []
+    assert q.overflowing
+    assert q.take_unpaired() == ["orphan#1", "orphan#2", "orphan#3", "orphan#4"]
+    assert q.pending_count == 0 and not q.overflowing

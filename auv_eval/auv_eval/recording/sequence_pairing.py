@@ -8,9 +8,9 @@ sibling message carries. Unlike matching by time this does not depend on schedul
 simulator proceeds as soon as it has the thrust array, so the per-thruster messages of step k are
 often published after the simulator's step k + 1 messages.
 
-Items wait until the sibling with their number has been taken. When no sibling arrives for
-``max_unpaired`` items (a publisher without the stamped record), the caller falls back to matching
-by time (clock_association.py) for that topic.
+Items wait until the sibling with their number has been taken (a recorder that lags holds many).
+When more than ``max_unpaired`` items wait and no sibling has ever arrived (a publisher without the
+stamped record), the caller falls back to matching by time (clock_association.py).
 """
 from __future__ import annotations
 
@@ -30,6 +30,7 @@ class SequencePairing(Generic[T]):
         self._stamps: dict[int, int] = {}
         self._pending: dict[int, list[T]] = {}
         self._n_pending = 0
+        self.sibling_seen = False
 
     @property
     def pending_count(self) -> int:
@@ -38,12 +39,13 @@ class SequencePairing(Generic[T]):
 
     @property
     def overflowing(self) -> bool:
-        """More than ``max_unpaired`` items wait: the sibling is probably not being published."""
-        return self._n_pending > self.max_unpaired
+        """More than ``max_unpaired`` items wait and no sibling was ever seen: none is being published."""
+        return self._n_pending > self.max_unpaired and not self.sibling_seen
 
     def add_sibling(self, sequence: int, stamp_ns: int) -> list[tuple[int, T]]:
         """The stamped sibling number ``sequence`` carries ``stamp_ns``; returns the items it releases."""
         self._stamps[sequence] = stamp_ns
+        self.sibling_seen = True
         if len(self._stamps) > MAX_STAMPS:
             for key in list(self._stamps)[: MAX_STAMPS // 2]:
                 del self._stamps[key]
