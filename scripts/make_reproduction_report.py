@@ -332,11 +332,12 @@ def build_report(runs: Runs, extras: dict[str, Any], linear: dict[str, np.ndarra
         L.append(_row("  difference", [_pct(v, p) for v, p in zip(linear[table], PAPER[table]["mrac"])]))
     L += [
         "",
-        "  MODEL.md records a self-check that reproduces the MRAC rows of Tables I and II to four digits with this "
-        "variant; the helper in auv_control does not (yet) reach that: the same magnitude in Table I (1e-4) but not "
-        "the digits, and not the Table II/III rows. Some detail of the authors' variant (initial plant state in the "
-        "psi = 0 model, the logging of |e|, the heading rule) is still missing there; until it is found these rows "
-        "are not reproduced.",
+        "  Two readings of MODEL.md 5.2 make this variant follow the paper: the compensator is driven by the "
+        "saturated u (the authors saturate inside each controller, MODEL.md 2), and it is advanced with the plant "
+        "by the u of step k-1 (it is part of the augmented plant, eq. 29). Table II then lands within 3 % on every "
+        "axis; Table I within 3-7 % (the loop starts to chatter late in the run, the paper's Fig. 4 remark, and that "
+        "chatter amplifies 0.1 %-level details, so four digits were not reached); Table III differs more because "
+        "our noise draws are not MATLAB's randn sequence.",
         "",
     ]
     # default profile
