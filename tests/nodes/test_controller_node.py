@@ -1,4 +1,4 @@
-"""controller_node over DDS: lifecycle gating (nothing before activation), one command per step equal
+"""controller_node over DDS: lifecycle gating (nothing before activation and arming), one command per step equal
 to the law's output, held between evaluations, and a run-time switch of law through the parameter
 service whose first command is exactly the new law's output from a reset at the measured state."""
 from __future__ import annotations
@@ -13,6 +13,7 @@ from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Float64MultiArray
+from std_srvs.srv import SetBool
 
 from auv_control.controller_factory import ControllerConfig, make_controller
 from auv_control.nodes.scenario_sections import build_controller_section
@@ -135,14 +136,16 @@ def test_lifecycle_publishes_nothing_until_activated_and_holds_between_evaluatio
     for transition in (Transition.TRANSITION_CONFIGURE, Transition.TRANSITION_ACTIVATE):
         res = cp.call(ChangeState, "/controller/change_state", ChangeState.Request(transition=Transition(id=transition)))
         assert res.success
+    assert cp.call(SetBool, "/controller/arm", SetBool.Request(data=True)).success  # activation alone does not arm
     wait_readers(peer, cp.measured)
     wait_readers(peer, cp.reference)
     vehicle, config = _laws(sc)
     law = make_controller("mrafc", vehicle, config)
-    law.reset(np.array([2.5, -2.5, 0, 0, 0, np.pi, 0, 0, 0, 0, 0, 0]))
     expected = []
     for k in range(4):
         seen, eta = cp.step(k, *_state(k))
+        if k == 0:
+            law.reset(seen)  # armed by the service: the law starts from the measured state of its first step
         if k % 2 == 0:
             expected.append(law.update(k * DT_NS * 1e-9, seen, eta, np.zeros(6)).thrusts)
         else:

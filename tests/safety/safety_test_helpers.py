@@ -13,7 +13,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-CONTROLLER = "auv_control.nodes.safe_controller_node"  # TEMP
+CONTROLLER = "auv_control.nodes.controller_node"
 REPO = Path(__file__).resolve().parents[2]
 PAPER_VEHICLE = REPO / "auv_sim" / "config" / "paper_auv.yaml"
 
@@ -263,6 +263,14 @@ class Outputs:
     def since(self, index: int) -> list[np.ndarray]:
         return [f for _, f in self.thrusts[index:]]
 
+    def first_zero_record(self, start: int) -> int | None:
+        """Stamp (ns, the node's clock when it published) of the first zero command in the stamped
+        thrust records from index ``start`` on, None if there is none yet."""
+        for r in self.records[start:]:
+            if np.all(np.asarray(r.effort) == 0.0):
+                return r.header.stamp.sec * 1_000_000_000 + r.header.stamp.nanosec
+        return None
+
     def newest(self) -> np.ndarray | None:
         return self.thrusts[-1][1] if self.thrusts else None
 
@@ -333,8 +341,12 @@ def run_graph(scenario_file: Path, out: Path, env: dict[str, str], controller: s
             assert time.monotonic() < deadline, "the lockstep run did not finish"
             time.sleep(0.1)
         assert sim.returncode == 0, procs["simulator"].output[-2000:]
-        for name in ("disturbance", "noise", "reference", "controller"):
-            assert procs[name].stop() == 0, procs[name].output[-2000:]
+        for name in ("disturbance", "noise", "reference", "controller"):  # they end by themselves after step N
+            try:
+                code = procs[name].proc.wait(timeout=15)
+            except subprocess.TimeoutExpired:
+                code = procs[name].stop()
+            assert code == 0, (name, code, procs[name].output[-2000:])
         assert procs["recorder"].stop() == 0, procs["recorder"].output[-2000:]
     finally:
         for p in procs.values():

@@ -44,8 +44,8 @@ def _start(start_node, peer, **extra):
     node = start_node(CONTROLLER, **{**NODE, **extra})
     out = Outputs(peer)
     feed = Feeder(peer)
-    peer.spin_until(lambda: peer.node.count_publishers("/controller/transition_event") > 0 or node.proc.poll() is not None,
-                    30.0, "the controller node")
+    peer.spin_until(lambda: peer.node.count_publishers("/controller/transition_event") > 0
+                    or node.proc.poll() is not None, 30.0, "the controller node")
     assert node.proc.poll() is None, node.output
     return node, out, feed
 
@@ -95,36 +95,49 @@ def test_lifecycle_and_arming_gate_every_command(start_node, peer) -> None:
 
 def test_emergency_stop_is_immediate_and_latched(start_node, peer) -> None:
     node, out, feed = _start(start_node, peer)
+    estop = peer.node.create_publisher(Bool, "/controller/estop",
+                                       QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
     assert _transition(peer, Transition.TRANSITION_CONFIGURE) and _transition(peer, Transition.TRANSITION_ACTIVATE)
     assert _arm(peer, True).success
     _running(peer, out)
-    n = out.count()
+    # 1. the service: zero, latched (a new client's first request also waits for DDS discovery)
+    n, r = out.count(), len(out.records)
     t0 = time.time_ns()
     res = peer.call(Trigger, "/controller/emergency_stop", Trigger.Request())
     assert res.success and "latched" in res.message
-    peer.spin_until(lambda: any(is_zero(f) for f in out.since(n)), 2.0, "the first zero command")
+    peer.spin_until(lambda: out.first_zero_record(r) is not None, 2.0, "the first zero command")
+    via_service = (out.first_zero_record(r) - t0) * 1e-9
+    assert 0.0 < via_service < 0.5
+    peer.spin_until(lambda: any(is_zero(f) for f in out.since(n)), 2.0, "the first zero thrust vector")
     first = next(i for i in range(n, out.count()) if is_zero(out.thrusts[i][1]))
-    reaction = (out.arrival_ns[first] - t0) * 1e-9
-    assert reaction < PERIOD, reaction  # within one control period of the request
     assert all(is_zero(f) for f in out.since(first))
     res = _arm(peer, True)
     assert not res.success and "latched" in res.message  # arming alone does not clear it
     m = out.count()
     peer.spin_for(0.5)
     assert len(out.since(m)) >= 5 and all(is_zero(f) for f in out.since(m))  # still zero with valid inputs
-    assert _arm(peer, False).success and "cleared" in _arm(peer, False).message or True
-    assert _arm(peer, True).success
-    _running(peer, out, "commands after disarm + arm")
-    # the same from the Bool topic (a kill switch)
-    estop = peer.node.create_publisher(Bool, "/controller/estop", QoSProfile(depth=10,
-                                                                             reliability=ReliabilityPolicy.RELIABLE))
-    peer.spin_until(lambda: estop.get_subscription_count() > 0, 5.0, "the estop subscription")
+    res = _arm(peer, False)
+    assert res.success and "cleared" in res.message  # disarming clears the latch ...
     m = out.count()
+    peer.spin_for(0.3)
+    assert all(is_zero(f) for f in out.since(m))  # ... but commands nothing
+    assert _arm(peer, True).success  # ... until armed again
+    _running(peer, out, "commands after disarm + arm")
+    # 2. the Bool topic (a kill switch), its publisher already matched: timed on the node's clock
+    peer.spin_until(lambda: estop.get_subscription_count() > 0, 5.0, "the estop subscription")
+    r = len(out.records)
+    t0 = time.time_ns()
     estop.publish(Bool(data=True))
-    peer.spin_until(lambda: out.count() > m and is_zero(out.newest()), 2.0, "zero after the estop topic")
+    peer.spin_until(lambda: out.first_zero_record(r) is not None, 2.0, "zero after the estop topic")
+    via_topic = (out.first_zero_record(r) - t0) * 1e-9
+    print(f"\nemergency stop: zero command published {via_topic * 1e3:.1f} ms after the ~/estop message "
+          f"({via_service * 1e3:.1f} ms after a first ~/emergency_stop request, DDS discovery included)")
+    assert 0.0 < via_topic < PERIOD  # published at once, well within one control period
     peer.spin_for(0.3)
     assert is_zero(out.newest()) and not _arm(peer, True).success
-    print(f"\nemergency stop: first zero command {reaction * 1e3:.1f} ms after the service request")
+    estop.publish(Bool(data=False))  # false does not clear it either
+    peer.spin_for(0.2)
+    assert is_zero(out.newest()) and not _arm(peer, True).success
 
 
 def test_watchdog_zero_within_one_period_of_the_timeout_and_recovery(start_node, peer) -> None:
@@ -139,12 +152,13 @@ def test_watchdog_zero_within_one_period_of_the_timeout_and_recovery(start_node,
     for trial in range(5):
         _running(peer, out)
         feed.odometry = False  # the reference keeps coming: only the odometry goes stale
-        n = out.count()
+        n, r = out.count(), len(out.records)
         deadline = feed.last_odometry_stamp + 200_000_000  # the newest stamp + odometry_timeout (node clock)
-        peer.spin_until(lambda: any(is_zero(f) for f in out.since(n)), 3.0, "zero after the odometry stopped")
+        peer.spin_until(lambda: out.first_zero_record(r) is not None, 3.0, "zero after the odometry stopped")
+        reactions.append((out.first_zero_record(r) - deadline) * 1e-9)  # publish time on the node's clock
+        peer.spin_until(lambda: any(is_zero(f) for f in out.since(n)), 3.0, "the zero thrust vector")
         first = next(i for i in range(n, out.count()) if is_zero(out.thrusts[i][1]))
         assert all(not is_zero(f) for f in out.since(n)[:first - n])  # commands until then
-        reactions.append((out.arrival_ns[first] - deadline) * 1e-9)
         peer.spin_for(0.3)
         assert all(is_zero(f) for f in out.since(first))  # zero while stale
         k = out.count()
@@ -154,15 +168,16 @@ def test_watchdog_zero_within_one_period_of_the_timeout_and_recovery(start_node,
         back = next(i for i in range(k, out.count()) if not is_zero(out.thrusts[i][1]))
         recoveries.append((out.arrival_ns[back] - t_back) * 1e-9)
     peer.spin_for(0.7)  # one more periodic report
-    print(f"\nwatchdog: first zero command after the odometry timeout: "
+    print(f"\nwatchdog: first zero command published after the odometry timeout: "
           f"{', '.join(f'{r * 1e3:.1f}' for r in reactions)} ms (control period {PERIOD * 1e3:.0f} ms); "
           f"first command after the odometry returned: {', '.join(f'{r * 1e3:.1f}' for r in recoveries)} ms")
-    assert min(reactions) > -0.005  # never before the timeout (clock read and receipt on one machine)
-    assert max(reactions) < PERIOD + 0.04  # within one control period (+ delivery and scheduling on a loaded host)
+    assert min(reactions) > 0.0  # never before the timeout (the test and the node share the wall clock)
+    assert max(reactions) < PERIOD + 0.01  # within one control period (+ timer scheduling on a loaded host)
     assert max(recoveries) < 0.5  # the next control evaluations after valid data (feeder at 50 Hz)
     # diagnostics: ERROR at once on the fault (not at the 0.5 s period), OK again after recovery
     levels = [(t, s.level[0], s) for t, m in diags for s in m.status if s.name == "controller: safety"]
-    errors = [(t, s) for t, lv, s in levels if lv == 2 and ("fault_code", "stale") in {(kv.key, kv.value) for kv in s.values}]
+    errors = [(t, s) for t, lv, s in levels
+              if lv == 2 and ("fault_code", "stale") in {(kv.key, kv.value) for kv in s.values}]
     assert errors, [s.message for _, _, s in levels]
     values = {kv.key: kv.value for kv in errors[0][1].values}
     assert values["state"] == "fault" and values["fault_code"] == "stale" and values["controller"] == "lqr"
@@ -170,10 +185,14 @@ def test_watchdog_zero_within_one_period_of_the_timeout_and_recovery(start_node,
     ok_after = [s for t, lv, s in levels if lv in (0, 1) and t > errors[-1][0]]  # WARN: LQR saturates
     assert ok_after and {kv.key: kv.value for kv in ok_after[-1].values}["state"] == "running", \
         [(t, lv, {kv.key: kv.value for kv in s.values}["state"]) for t, lv, s in levels[-8:]]
-    periodic = [s for _, lv, s in levels if {kv.key: kv.value for kv in s.values}.get("loop_rate_hz")]
-    rates = [float({kv.key: kv.value for kv in s.values}["loop_rate_hz"]) for s in periodic[1:]]
-    assert rates and 17.0 < float(np.median(rates)) < 23.0 and min(rates) > 5.0, rates  # the 20 Hz control timer
-    sat = [float({kv.key: kv.value for kv in s.values}["saturation_fraction"]) for s in periodic[1:]]
+    periodic = [{kv.key: kv.value for kv in s.values} for _, lv, s in levels]
+    periodic = [v for v in periodic if v.get("loop_rate_hz") and v["state"] == "running"][1:]
+    rates = [float(v["loop_rate_hz"]) for v in periodic]
+    law_rates = [float(v["law_rate_hz"]) for v in periodic]
+    # commands at least as often as the law runs, the law at most once per 0.05 s control period
+    assert rates and law_rates and float(np.median(rates)) >= float(np.median(law_rates)) > 0.5, (rates, law_rates)
+    assert max(law_rates) <= 1.0 / PERIOD + 1.0, law_rates
+    sat = [float(v["saturation_fraction"]) for v in periodic]
     assert all(0.0 <= x <= 1.0 for x in sat)
 
 

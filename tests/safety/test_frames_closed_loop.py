@@ -24,7 +24,7 @@ from safety_test_helpers import run_graph
 
 DURATION = 1.5
 #: Largest allowed |ENU (converted back) - NED| in any decoded number over the 301 samples.
-TOLERANCE = 1e-9
+TOLERANCE = 1e-10
 TOPICS = {
     "true": "/auv/odometry/true", "measured": "/auv/odometry/measured", "reference": "/auv/guidance/reference",
     "wrench": "/auv/thruster_manager/input_stamped", "disturbance": "/auv/disturbance/wrench",
@@ -53,6 +53,17 @@ def _decoded(bag) -> dict[str, np.ndarray]:
     return out
 
 
+def _complete_run(sc, out, env, controller: str, convention: str, n: int) -> dict[str, np.ndarray]:
+    """The decoded bag of one run. A bag that misses messages is a recorder problem (on a loaded host it
+    can fall behind writers that exit after their 2 s flush), not the property tested here: one rerun."""
+    for attempt in range(2):
+        decoded = _decoded(run_graph(sc, out / f"attempt_{attempt}", env, controller, convention))
+        if all(len(decoded[k]) == n for k in ("true", "measured", "reference", "wrench", "thrusts", "record")):
+            return decoded
+        print(f"\n{convention}: incomplete bag ({ {k: len(decoded[k]) for k in ('wrench', 'record')} }), rerun")
+    return decoded
+
+
 def _angle_diff(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     d = a - b
     d[..., 3:6] = np.remainder(d[..., 3:6] + math.pi, 2 * math.pi) - math.pi  # wrapped angles may land on +-pi
@@ -60,12 +71,15 @@ def _angle_diff(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 @pytest.mark.ros
-@pytest.mark.parametrize("controller, scenario_name, seed", [("mrafc", "paper_noise", 7), ("lqr", "paper_disturbance", None)])
-def test_an_enu_closed_loop_gives_the_ned_numbers(tmp_path, ros_env, scenario, controller, scenario_name, seed) -> None:
-    sc = scenario(name=scenario_name, duration=DURATION, seed=seed, edit=lambda d: d["controller"].update(name=controller))
-    ned = _decoded(run_graph(sc, tmp_path / "ned", ros_env, controller, "NED"))
-    enu = _decoded(run_graph(sc, tmp_path / "enu", ros_env, controller, "ENU"))
+@pytest.mark.parametrize("controller, scenario_name, seed",
+                         [("mrafc", "paper_noise", 7), ("lqr", "paper_disturbance", None)])
+def test_an_enu_closed_loop_gives_the_ned_numbers(tmp_path, ros_env, scenario, controller, scenario_name,
+                                                  seed) -> None:
+    sc = scenario(name=scenario_name, duration=DURATION, seed=seed,
+                  edit=lambda d: d["controller"].update(name=controller))
     n = round(DURATION / 0.005) + 1
+    ned = _complete_run(sc, tmp_path / "ned", ros_env, controller, "NED", n)
+    enu = _complete_run(sc, tmp_path / "enu", ros_env, controller, "ENU", n)
     for key in ("true", "measured", "reference", "wrench", "disturbance", "thrusts", "record"):
         assert len(ned[key]) == len(enu[key]) == n, key
     assert set(map(tuple, enu["true_frames"])) == {("odom", "base_link")}

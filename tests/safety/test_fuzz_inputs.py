@@ -16,7 +16,6 @@ from __future__ import annotations
 import math
 import os
 import random
-import struct
 import time
 from pathlib import Path
 from typing import Iterator

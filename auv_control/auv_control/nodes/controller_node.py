@@ -1,87 +1,97 @@
-"""controller_node (auv_control): LQR / MRAC / MRAFC as a lifecycle node, switchable at run time.
+"""controller_node (auv_control): LQR / MRAC / MRAFC as a lifecycle node with arming, emergency stop,
+input watchdog and /diagnostics: the suite's controller and a drop-in for a vehicle stack
+(docs/drop_in.md).
 
-Run: ``ros2 run auv_control controller_node --ros-args -p scenario_file:=OUT/scenario.yaml -p
-autostart:=true``. Node name ``controller`` (rclpy.lifecycle.LifecycleNode), on sim time unless
-``-p use_sim_time:=false``. The laws are auv_control.make_controller(name, Vehicle(vehicle
-section), the scenario's controller options); all three are built and reset to
-simulation.initial_state at configuration. Decisions (when to compute, hold, switch, publish) are
-the pure module control_logic.py.
+Run (suite): ``ros2 run auv_control controller_node --ros-args -p scenario_file:=OUT/scenario.yaml
+-p autostart:=true``. Run (vehicle): ``ros2 run auv_control controller_node --ros-args --params-file
+auv_control/config/drop_in_example.yaml``. Node name ``controller`` (rclpy.lifecycle.LifecycleNode).
+The laws are auv_control.make_controller(name, Vehicle, controller options); all three are built
+at configuration. The decisions live in pure modules: control_logic.py (steps, holds, switches),
+auv_control.safety (validation, watchdog, arming, fault/resume policy, output guard).
 
-Lifecycle: unconfigured -> configure (build laws, create publishers) -> activate (start-up gate,
-then subscribe; outputs enabled) -> deactivate (publishes nothing) -> cleanup / shutdown.
-``autostart: true`` (suite runs) configures and activates at start and counts as armed; without it
-the node waits for lifecycle transitions (``/controller/change_state``) and publishes nothing until
-activated. (Arming service, e-stop, watchdog and /diagnostics come with a later issue.)
+Parameters (read and validated by controller_params.py). Design: scenario_file (resolved
+scenario) and/or vehicle_file (vehicle YAML, auv_sim/config/vehicle_template.yaml; replaces the
+scenario's vehicle), controller_file
+(controller options YAML; default the scenario's section or auv_control/config/controllers.yaml),
+controller (lqr | mrac | mrafc; may be set at run time: the new law starts at the next evaluation
+from that step's measured state), reference_heading / reference_velocity ('' | authors | guidance,
+'' | zero | feedforward for every law), unwrap_reference (false).
+Timing: time_mode ('' = the scenario's; realtime without a scenario), control_period (s; 0 = the
+scenario's, 0.05 without one), use_sim_time (default true with a scenario, false without), plus
+topic_prefix ('/auv'), wait_for_recorder, startup_timeout, step_timeout.
+Frames: frame_convention (NED | ENU, default NED), world_frame_id / body_frame_id ('' = odom_ned /
+base_link_frd or odom / base_link). Inputs must carry exactly these ids; others are rejected.
+Safety: autostart (false; true = configure, activate and arm at start: suite runs),
+odometry_timeout (0.5 s), reference_timeout (1.0 s, 0 = never stale), max_position (1e4 m),
+max_linear_velocity (20 m/s), max_angular_velocity (20 rad/s), quaternion_norm_tolerance (1e-3),
+future_tolerance (0.1 s), estop_topic ('~/estop', std_msgs/Bool), input_qos ('' | reliable).
+Outputs: wrench_output ('' = demand in lockstep, achieved in realtime), thruster_names,
+thruster_topic_pattern, model_name ('auv'), publish_cmd_thrust (true), diagnostics_period (s; -1 =
+1 s, none in lockstep autostart runs so suite bags stay as they were), hardware_id.
 
-Parameters: scenario_file (required), topic_prefix ('/auv'), wait_for_recorder (false),
-startup_timeout (30.0 s), step_timeout (unused here), time_mode ('' = the scenario's),
-  autostart (bool, false)
-  controller (string, the scenario's controller.name): lqr | mrac | mrafc, may be set at run time
-      (ros2 param set / SetParameters); the new law takes over at the next evaluation, reset from
-      that step's measured state, so its first command is exactly what its law gives from there
-  thruster_names (string[], the vehicle's): names in the per-thruster topics (in thruster order)
-  thruster_topic_pattern (string, topics.DEFAULT_THRUSTER_TOPIC_PATTERN), model_name ('auv')
-  publish_cmd_thrust (bool, true): publish the per-thruster std_msgs/Float64 topics
+Services: ~/arm (std_srvs/SetBool: true arms, false disarms and clears a latched emergency stop),
+~/emergency_stop (std_srvs/Trigger: zero thrust, latched until disarmed and armed again), the
+lifecycle services (~/change_state, ~/get_state, ...). Topic ~/estop (std_msgs/Bool, true = e-stop).
+
+Authority: nothing is published until the node is configured and active; while active and not
+armed, emergency-stopped, or while the watchdog reports a fault (an input missing, invalid -- wrong
+frame id, NaN/Inf, beyond the limits, zero or non-unit quaternion, stamp in the future -- or older
+than its timeout in the node clock) every output carries zero thrust; the law is then not
+evaluated (nothing integrates or adapts) and restarts from the measured state when commands
+resume. Every published value passes the output guard (finite, within the thruster limits).
+/diagnostics (diagnostic_msgs/DiagnosticArray): state, fault, active controller, loop rate,
+saturation fraction, input counts; every diagnostics_period and at once on a state change.
 
 Topics (auv_msgs_py.topics): subscribes <prefix>/odometry/measured and <prefix>/guidance/reference
-(and <prefix>/odometry/true in the authors' noise mode: feedback on the true state, heading from the
-measured position, MODEL.md section 4); publishes every step, thruster forces first:
-<prefix>/thrusters/forces (Float64MultiArray, saturated f, layout label thrusters:<names>),
-<prefix>/thruster_manager/input_stamped (WrenchStamped tau_c), <prefix>/thrusters/forces_stamped
-(JointState effort = f), <prefix>/model/auv/joint/<name>_joint/cmd_thrust (Float64 each),
-<prefix>/controller/reference_model, .../memberships, .../adaptive_gain_norms (JointState, when
-the law has them: MRAFC x_m, mu, |K_j - K_j*|, |L_j - I|; MRAC x_m, |K_I|).
+(and <prefix>/odometry/true in the authors' noise mode: feedback on the true state, heading from
+the measured position, MODEL.md section 4); publishes the command topics of command_outputs.py
+(thrust vector, WrenchStamped <prefix>/thruster_manager/input_stamped, stamped thrust record,
+per-thruster cmd_thrust, controller internals). Standard remapping (--ros-args -r FROM:=TO) works.
 
-Steps: inputs are paired by stamp t_k (lockstep) or the newest reference is used (realtime); the
-law runs when k % (control_period / dt) == 0 (auv_control's ControllerInterface.update(t_k, x, eta_ref,
-nu_ref)) and the last output is published again in between, so exactly one message per topic and
-step goes out (the simulator counts the thruster messages). Measured angles are continued across
-the quaternion's wrap from simulation.initial_state (the plant's angles are unwrapped).
-
-Lockstep: subscriptions are created only after thrusters/forces has its readers (simulator
-[+ recorder]) and, with wait_for_recorder, every other output has the recorder; ends by itself
-(exit 0) after publishing step N or when its inputs' publishers are gone for 1 s. Exit codes: 0,
-2 (bad file / parameter, or the selected law cannot be built), 3 (readers not matched within
-startup_timeout), 1 (unexpected).
+Lockstep (suite): inputs are paired by stamp t_k; the law runs when k % (control_period / dt) == 0,
+the last output is published again in between, exactly one message per topic and step (the
+simulator counts the thruster messages); subscriptions are created only after thrusters/forces
+has its readers; ends by itself (exit 0) after step N or when its inputs' publishers are gone for
+1 s. Realtime: every feedback message (measured odometry; the true one in the authors' mode) is
+evaluated at once with the newest reference: zero thrust at once if anything is wrong, else the
+law runs (once per control_period of feedback stamps; stamped like its feedback); a control timer
+(steady clock, control_period) re-evaluates when no message arrives, so stale data is detected
+within one period; the command in force is published again when nothing went out for most of a
+period (an input flood cannot flood the thrusters). Measured angles are continued across the
+quaternion's wrap.
+Exit codes: 0, 2 (bad file / parameter, or the selected law cannot be built), 3 (readers not
+matched within startup_timeout), 1 (unexpected).
 """
 from __future__ import annotations
 
 import sys
+import time
 from typing import Any, Sequence
 
 import numpy as np
 from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
 
-from auv_msgs_py.config_loading import ConfigError
+from auv_msgs_py import conversions as conv
+from auv_msgs_py.frames import unwrap_to
 from auv_msgs_py.ros_runtime.angle_continuity import AngleContinuity
-from auv_msgs_py.ros_runtime.cdr_codecs import (
-    JointStateEncoder,
-    ThrustArrayEncoder,
-    WrenchStampedEncoder,
-    decode_odometry,
-    encode_float64,
-    thrust_joint_state_encoder,
-)
+from auv_msgs_py.ros_runtime.cdr_codecs import OdometrySample, decode_odometry
 from auv_msgs_py.ros_runtime.lockstep_gate import PublisherReaders
 from auv_msgs_py.ros_runtime.node_main import EXIT_CONFIG_ERROR, EXIT_OK, NodeExit, run_node
 from auv_msgs_py.ros_runtime.participant import Participant
 from auv_msgs_py.ros_runtime.qos_profiles import topic_qos
-from auv_msgs_py.ros_runtime.scenario_params import declare_common, declare_typed, load_scenario, read_section
-from auv_msgs_py.ros_runtime.sim_clock import StepClock, default_use_sim_time
-from auv_msgs_py.topics import (
-    DEFAULT_MODEL_NAME,
-    DEFAULT_THRUSTER_TOPIC_PATTERN,
-    thruster_cmd_topic,
-    topic_name,
-    topic_spec,
-)
-from auv_sim.nodes.scenario_sections import build_noise, build_simulation, build_vehicle
+from auv_msgs_py.ros_runtime.sim_clock import StepClock
+from auv_msgs_py.ros_runtime.wire_conventions import state_from_odometry_values
+from auv_msgs_py.topics import topic_name
 from auv_sim.vehicle import Vehicle
 
 from ..controller_factory import CONTROLLER_NAMES, make_controller
-from .control_logic import Action, ControlDecisions, StepAssembler
-from .internal_topics import INTERNAL_TOPIC_KEYS, internal_vectors
-from .scenario_sections import build_controller_section
+from ..safety.diagnostics_report import report
+from ..safety.input_validation import MALFORMED, OFF_GRID, InputProblem, input_problem
+from ..safety.supervisor import SafetySupervisor, Verdict
+from ..safety.watchdog import Watchdog
+from .command_outputs import CommandOutputs
+from .control_logic import Action, ControlDecisions, Decision, StepAssembler
+from .controller_params import read_settings
 
 NODE_NAME = "controller"
 
@@ -109,62 +119,80 @@ class ControllerNode(LifecycleNode):
 
     # ------------------------------------------------------------------ construction: read and validate
     def _setup(self) -> None:
-        node = self
-        default_use_sim_time(node)
-        self.step_clock = StepClock(node)
-        self.run = Participant(node)
-        self.common = common = declare_common(node)
-        self.run.patience = common.step_timeout
-        path = common.scenario_file
-        data = load_scenario(path)
-        self.vehicle_params = read_section(data, "vehicle", path, build_vehicle)
-        self.simulation = sim = read_section(data, "simulation", path, build_simulation)
-        self.noise = read_section(data, "noise", path, lambda d: build_noise(d, sim.seed))
-        choice = read_section(data, "controller", path, build_controller_section)
-        self.law_config = choice.config
-        mode = declare_typed(node, "time_mode", "", "lockstep | realtime ('' = the scenario's)", True) or sim.time_mode
-        if mode not in ("lockstep", "realtime"):
-            raise ConfigError("time_mode", f"must be 'lockstep', 'realtime' or '', got {mode!r}")
-        self.time_mode = mode
-        self.autostart = declare_typed(node, "autostart", False, "configure + activate at start (armed)", True)
-        name = declare_typed(node, "controller", choice.name, "lqr | mrac | mrafc (may change at run time)")
-        if name not in CONTROLLER_NAMES:
-            raise ConfigError("controller", f"must be one of {list(CONTROLLER_NAMES)}, got {name!r}")
-        self.vehicle = Vehicle(self.vehicle_params)
-        names = tuple(self.vehicle.allocation.names)
-        topic_names = declare_typed(node, "thruster_names", list(names), "names in the per-thruster topics", True)
-        pattern = declare_typed(node, "thruster_topic_pattern", DEFAULT_THRUSTER_TOPIC_PATTERN,
-                                "per-thruster topic pattern ({prefix}, {model}, {thruster})", True)
-        model = declare_typed(node, "model_name", DEFAULT_MODEL_NAME, "model name in the per-thruster topics", True)
-        self.publish_cmd_thrust = declare_typed(node, "publish_cmd_thrust", True, "per-thruster Float64 topics", True)
-        if len(topic_names) != len(names):
-            raise ConfigError("thruster_names", f"expected {len(names)} names (thruster order {list(names)}), "
-                                                f"got {len(topic_names)}")
-        try:
-            self.cmd_topics = [thruster_cmd_topic(t, common.topic_prefix, pattern, model) for t in topic_names]
-        except (ValueError, KeyError, IndexError) as exc:
-            raise ConfigError("thruster_topic_pattern", str(exc)) from None
-        self.decisions = ControlDecisions(control_every=sim.control_every, current=name, known=CONTROLLER_NAMES)
-        self.authors_mode = self.noise.mode == "authors"
-        self.dt_ns = sim.dt_ns
-        self.n_steps = sim.n_steps
-        self.initial_state = np.array(sim.initial_state, dtype=np.float64)
-        self.continuity = AngleContinuity(sim.initial_state[3:6])
+        self.run = Participant(self)
+        self.settings = s = read_settings(self)
+        self.common = s.common
+        self.run.patience = s.common.step_timeout
+        self.time_mode = s.time_mode
+        self.lockstep = s.time_mode == "lockstep"
+        self.step_clock = StepClock(self) if self.lockstep else None
+        self.autostart = s.autostart
+        self.vehicle = Vehicle(s.vehicle)
+        self.law_config = s.law_config
+        self.convention = s.frames.convention
+        self.decisions = ControlDecisions(control_every=s.control_every if self.lockstep else 1,
+                                          current=s.controller, known=CONTROLLER_NAMES)
+        self.authors_mode = s.authors_mode
+        self.dt_ns = s.dt_ns
+        self.n_steps = s.n_steps
+        self.initial_state = s.initial_state if s.initial_state is not None else np.zeros(12)
+        self.continuity = AngleContinuity(self.initial_state[3:6])
         self.laws: dict[str, Any] = {}
         self.unavailable: dict[str, str] = {}
         self.held: _Held | None = None
         self.inputs: list[Any] = []
-        self._pubs: dict[str, Any] = {}
+        self.outputs: CommandOutputs | None = None
         self._executor: Any = None
         self._gate_opened = False
-        spec = topic_spec("odom_measured")
-        self._odom_frames = (spec.frame_id, spec.child_frame_id)
-        ref = topic_spec("reference_state")
-        self._ref_frames = (ref.frame_id, ref.child_frame_id)
-        kinds = ("true", "measured", "reference") if self.authors_mode else ("measured", "reference")
-        self.assembler = StepAssembler(kinds, lockstep=mode == "lockstep",
-                                       trigger="true" if self.authors_mode else "measured")
-        node.add_on_set_parameters_callback(self._on_set_parameters)
+        self._configure_error = ""
+        self.kinds = ("true", "measured", "reference") if self.authors_mode else ("measured", "reference")
+        self.feedback_kind = "true" if self.authors_mode else "measured"
+        self.assembler = StepAssembler(self.kinds, lockstep=self.lockstep, trigger=self.feedback_kind)
+        odom_timeout = s.odometry_timeout_ns
+        self.watchdog = Watchdog(self.kinds, {"true": odom_timeout, "measured": odom_timeout,
+                                              "reference": s.reference_timeout_ns} if self.authors_mode else
+                                 {"measured": odom_timeout, "reference": s.reference_timeout_ns},
+                                 s.limits.max_future_ns)
+        self.supervisor = SafetySupervisor(self.watchdog, law_ready=s.law_ready)
+        # realtime: newest valid sample per kind, the continued feedback state (stamp, x)
+        self._latest: dict[str, OdometrySample | None] = {k: None for k in self.kinds}
+        self._feedback: tuple[int, np.ndarray] | None = None
+        self._last_compute_ns = -(2**62)
+        self._last_publish = 0.0
+        self._last_verdict = Verdict.SILENT
+        self._ticks = 0
+        self._warned: dict[str, float] = {}
+        self._diag_pub: Any = None
+        self._create_services()
+        if s.diagnostics_period > 0:
+            self._create_diagnostics(s.diagnostics_period)
+        if not self.lockstep:
+            from rclpy.clock import Clock, ClockType
+
+            self._timer = self.create_timer(s.control_period_ns * 1e-9, self._tick,
+                                            clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+
+    def _create_services(self) -> None:
+        from std_msgs.msg import Bool
+        from std_srvs.srv import SetBool, Trigger
+
+        self.create_service(SetBool, "~/arm", self._on_arm)
+        self.create_service(Trigger, "~/emergency_stop", self._on_estop_service)
+        if self.settings.estop_topic:
+            from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+            self.create_subscription(Bool, self.settings.estop_topic, self._on_estop_topic,
+                                     QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
+
+    def _create_diagnostics(self, period: float) -> None:
+        from diagnostic_msgs.msg import DiagnosticArray
+        from rclpy.clock import Clock, ClockType
+
+        self._diag_pub = self.create_publisher(DiagnosticArray, topic_name("diagnostics"),
+                                               topic_qos("diagnostics", "realtime"))
+        self.create_timer(period, lambda: self._publish_diagnostics(periodic=True),
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     # ------------------------------------------------------------------ node_main protocol
     @property
@@ -176,14 +204,16 @@ class ControllerNode(LifecycleNode):
 
     def start(self, executor: Any) -> None:
         self._executor = executor
-        self.run.watch_upstream(executor)
+        if self.lockstep:
+            self.run.watch_upstream(executor)
         if self.autostart:
             self.trigger_configure()
             if not self.laws:
                 raise NodeExit(EXIT_CONFIG_ERROR, f"configuration failed: {self._configure_error}")
             self.trigger_activate()
+        self._publish_diagnostics()
 
-    # ------------------------------------------------------------------ parameters
+    # ------------------------------------------------------------------ parameters and services
     def _on_set_parameters(self, params: list[Any]) -> Any:
         from rcl_interfaces.msg import SetParametersResult
 
@@ -200,6 +230,40 @@ class ControllerNode(LifecycleNode):
             if reason is not None:
                 return SetParametersResult(successful=False, reason=reason)
         return SetParametersResult(successful=True)
+
+    def _on_arm(self, request: Any, response: Any) -> Any:
+        response.success, response.message = self.supervisor.arm(bool(request.data))
+        self.get_logger().info(f"~/arm {bool(request.data)}: {response.message}")
+        self._sync_decisions()
+        if not request.data:
+            self._zero_now()
+        self._publish_diagnostics_on_change()
+        return response
+
+    def _on_estop_service(self, request: Any, response: Any) -> Any:
+        response.success, response.message = True, self._estop("~/emergency_stop")
+        return response
+
+    def _on_estop_topic(self, msg: Any) -> None:
+        if msg.data:
+            self._estop(self.settings.estop_topic)
+
+    def _estop(self, source: str) -> str:
+        message = self.supervisor.emergency_stop()
+        self.get_logger().error(f"{source}: {message}")
+        self._sync_decisions()
+        self._zero_now()
+        self._publish_diagnostics_on_change()
+        return message
+
+    def _zero_now(self) -> None:
+        """Realtime: command zero at once (lockstep publishes exactly one message per step: the next one is zero)."""
+        if not self.lockstep and self.outputs is not None and self.supervisor.arming.active:
+            self._published(self.outputs.publish_zero(self.get_clock().now().nanoseconds))
+
+    def _sync_decisions(self) -> None:
+        self.decisions.active = self.supervisor.arming.active
+        self.decisions.armed = self.supervisor.arming.may_command
 
     # ------------------------------------------------------------------ lifecycle
     def on_configure(self, state: Any) -> Any:
@@ -219,106 +283,134 @@ class ControllerNode(LifecycleNode):
                     return TransitionCallbackReturn.FAILURE
         for name, why in self.unavailable.items():
             self.get_logger().warning(f"controller {name!r} unavailable for run-time switching: {why}")
-        self._create_outputs()
+        s = self.settings
+        self.outputs = CommandOutputs(self.run, self.vehicle.allocation, s.common.topic_prefix, self.time_mode,
+                                      s.cmd_topics if s.publish_cmd_thrust else (),
+                                      s.frames.child_frame_id.decode(), self.convention, s.wrench_output)
         return TransitionCallbackReturn.SUCCESS
 
     def on_activate(self, state: Any) -> Any:
         result = super().on_activate(state)  # enables the lifecycle publishers
-        self.decisions.active = True
-        self.decisions.armed = True  # autostart or an explicit activation arms it (arming service: later issue)
+        self.supervisor.activate(auto_arm=self.autostart)
+        self._sync_decisions()
         if not self._gate_opened and self._executor is not None:
-            self._open_gate()
+            if self.lockstep:
+                self._open_gate()
+            else:
+                self._subscribe()  # realtime: no peers to wait for (a vehicle need not read every output)
+        self._publish_diagnostics_on_change()
         return result
 
     def on_deactivate(self, state: Any) -> Any:
-        self.decisions.active = False
+        self._zero_now()
+        self.supervisor.deactivate()
+        self._sync_decisions()
+        self._publish_diagnostics_on_change()
         return super().on_deactivate(state)
 
     def on_cleanup(self, state: Any) -> Any:
         self._destroy_io()
+        self.laws.clear()
+        self.unavailable.clear()
+        self.held = None
+        self.decisions.has_output = False
+        self.supervisor.need_reset = True
+        self._publish_diagnostics_on_change()
         return super().on_cleanup(state)
 
     def on_shutdown(self, state: Any) -> Any:
-        self.decisions.active = False
+        self._zero_now()
+        self.supervisor.deactivate()
+        self._sync_decisions()
         self._destroy_io()
         return super().on_shutdown(state)
 
     # ------------------------------------------------------------------ topics
-    def _create_outputs(self) -> None:
-        from geometry_msgs.msg import WrenchStamped
-        from sensor_msgs.msg import JointState
-        from std_msgs.msg import Float64, Float64MultiArray
-
-        prefix, mode = self.common.topic_prefix, self.time_mode
-        out = self.run.output
-        self._pubs = {
-            "thruster_forces": out(Float64MultiArray, topic_name("thruster_forces", prefix),
-                                   topic_qos("thruster_forces", mode), lifecycle=True),
-            "commanded_wrench": out(WrenchStamped, topic_name("commanded_wrench", prefix),
-                                    topic_qos("commanded_wrench", mode), lifecycle=True),
-            "thruster_forces_stamped": out(JointState, topic_name("thruster_forces_stamped", prefix),
-                                           topic_qos("thruster_forces_stamped", mode), lifecycle=True),
-        }
-        for key in INTERNAL_TOPIC_KEYS:
-            self._pubs[key] = out(JointState, topic_name(key, prefix), topic_qos(key, mode), lifecycle=True)
-        self._cmd_pubs = [out(Float64, t, topic_qos("thruster_cmd_thrust", mode), lifecycle=True)
-                          for t in self.cmd_topics] if self.publish_cmd_thrust else []
-        names = self.vehicle.allocation.names
-        self._thrust_encoder = ThrustArrayEncoder(names)
-        self._wrench_encoder = WrenchStampedEncoder(topic_spec("commanded_wrench").frame_id or "")
-        self._thrust_record_encoder = thrust_joint_state_encoder(names, topic_spec("thruster_forces_stamped").frame_id or "")
-        self._internal_encoders: dict[tuple[str, tuple[str, ...], str], JointStateEncoder] = {}
-
     def _open_gate(self) -> None:
+        assert self.outputs is not None
+        pubs = self.outputs.pubs
         rec = 1 if self.common.wait_for_recorder else 0
-        graph = self if self.time_mode == "lockstep" else None  # lockstep: count reliable readers only
-        reqs = [PublisherReaders(self._pubs["thruster_forces"], 1 + rec, "simulator" + (" + recorder" if rec else ""),
+        graph = self  # lockstep: count reliable readers only (lockstep_gate)
+        reqs = [PublisherReaders(pubs["thruster_forces"], 1 + rec, "simulator" + (" + recorder" if rec else ""),
                                  graph)]
         if rec:
-            reqs += [PublisherReaders(p, 1, "recorder", graph) for k, p in self._pubs.items() if k != "thruster_forces"]
-            reqs += [PublisherReaders(p, 1, "recorder", graph) for p in self._cmd_pubs]
+            reqs += [PublisherReaders(p, 1, "recorder", graph) for k, p in pubs.items() if k != "thruster_forces"]
+            reqs += [PublisherReaders(p, 1, "recorder", graph) for p in self.outputs.cmd_pubs]
         self.run.open_gate(self._executor, reqs, self.common.startup_timeout, self._subscribe)
+
+    def _input_qos(self, key: str) -> Any:
+        if self.settings.input_qos == "reliable":
+            from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+            return QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE,
+                              durability=DurabilityPolicy.VOLATILE)
+        return topic_qos(key, self.time_mode)
 
     def _subscribe(self) -> None:
         from nav_msgs.msg import Odometry
 
         self._gate_opened = True
-        prefix, mode = self.common.topic_prefix, self.time_mode
+        prefix = self.common.topic_prefix
         self.inputs.append(self.run.input(Odometry, topic_name("odom_measured", prefix), self._on_measured,
-                                          topic_qos("odom_measured", mode), upstream=True))
+                                          self._input_qos("odom_measured"), upstream=True))
         self._reference_sub = self.run.input(Odometry, topic_name("reference_state", prefix), self._on_reference,
-                                             topic_qos("reference_state", mode), upstream=True)
+                                             self._input_qos("reference_state"), upstream=True)
         self.inputs.append(self._reference_sub)
         if self.authors_mode:
             self.inputs.append(self.run.input(Odometry, topic_name("odom_true", prefix), self._on_true,
-                                              topic_qos("odom_true", mode), upstream=True))
+                                              self._input_qos("odom_true"), upstream=True))
 
     def _destroy_io(self) -> None:
-        node = self
         for sub in self.inputs:
-            if self._executor is not None:
+            if self._executor is not None and hasattr(self._executor, "set_wakes"):
                 self._executor.set_wakes(sub, True)
-            node.destroy_subscription(sub)
+            self.destroy_subscription(sub)
         self.inputs.clear()
-        for out in [*self._pubs.values(), *getattr(self, "_cmd_pubs", [])]:
-            node.destroy_publisher(out.publisher)
-            if out.publisher in self.run.outputs:
-                self.run.outputs.remove(out.publisher)
-        self._pubs = {}
-        self._cmd_pubs = []
+        if self.outputs is not None:
+            for pub in self.outputs.publishers():
+                self.destroy_publisher(pub.publisher)
+                if pub.publisher in self.run.outputs:
+                    self.run.outputs.remove(pub.publisher)
+        self.outputs = None
         self._gate_opened = False
 
     # ------------------------------------------------------------------ inputs
+    def _warn(self, key: str, text: str) -> None:
+        """A warning at most every 5 s per key (rclpy's throttle needs a running clock, sim time may not)."""
+        now = time.monotonic()
+        if now - self._warned.get(key, -1e9) >= 5.0:
+            self._warned[key] = now
+            self.get_logger().warning(text)
+
+    def _check(self, sample: OdometrySample, now_ns: int | None) -> InputProblem | None:
+        s = self.settings
+        return input_problem(sample.values, sample.frame_id, sample.child_frame_id, sample.stamp_ns, now_ns,
+                             s.frames, s.limits)
+
+    def _state(self, sample: OdometrySample) -> list[float]:
+        """NED/FRD [eta; nu] of a sample in the node's convention (angles wrapped)."""
+        if self.convention == "NED":
+            return sample.state_list()
+        return state_from_odometry_values(sample.values, self.convention)
+
     def _input(self, kind: str, raw: bytes) -> None:
         try:
             sample = decode_odometry(raw)
         except ValueError as exc:
-            self.get_logger().warning(f"ignoring {kind} odometry: {exc}", throttle_duration_sec=5.0)
+            self._warn(f"{kind}:malformed", f"rejected {kind} odometry: {exc}")
+            if not self.lockstep:
+                self.watchdog.observe(kind, None, InputProblem(MALFORMED, str(exc)))
+                self._latest[kind] = None
+                if kind == self.feedback_kind:
+                    self._realtime_step(self.get_clock().now().nanoseconds, from_timer=False)
+            return
+        if not self.lockstep:
+            self._input_realtime(kind, sample)
             return
         done = self.assembler.add(kind, sample.stamp_ns, sample)
         for stamp_ns, inputs in done:
             self._step(stamp_ns, inputs)
-        if done and self.time_mode == "lockstep" and self._executor is not None:
+        if done and self._executor is not None and hasattr(self._executor, "set_wakes"):
             # the reference of the next step usually arrives first (reference node lead): once it is
             # here it need not wake the process again (lean_executor.set_wakes)
             nxt = done[-1][0] + self.dt_ns
@@ -333,50 +425,125 @@ class ControllerNode(LifecycleNode):
     def _on_true(self, raw: bytes) -> None:
         self._input("true", raw)
 
-    # ------------------------------------------------------------------ one step
-    def _problem(self, stamp_ns: int, inputs: dict[str, Any]) -> str | None:
-        k, rest = divmod(stamp_ns, self.dt_ns)
-        if rest or k < 0:
-            return f"stamp {stamp_ns} ns is not on the step grid (dt {self.dt_ns} ns)"
-        for kind, sample in inputs.items():
-            frames = self._ref_frames if kind == "reference" else self._odom_frames
-            problem = sample.problem(*frames)
-            if problem is not None:
-                return f"{kind}: {problem}"
-        return None
-
-    def _step(self, stamp_ns: int, inputs: dict[str, Any]) -> None:
-        self.step_clock.set(stamp_ns)
-        problem = self._problem(stamp_ns, inputs)
-        k = stamp_ns // self.dt_ns
-        x_fb: np.ndarray | None = None
-        if problem is None:
-            feedback = inputs["true"] if self.authors_mode else inputs["measured"]
-            x_fb = np.array(self.continuity.apply(feedback.state_list()), dtype=np.float64)
+    # ------------------------------------------------------------------ realtime
+    def _input_realtime(self, kind: str, sample: OdometrySample) -> None:
+        now_ns = self.get_clock().now().nanoseconds
+        problem = self._check(sample, now_ns)
+        self.watchdog.observe(kind, sample.stamp_ns, problem)
+        if problem is not None:
+            self._latest[kind] = None
+            self._warn(f"{kind}:{problem.code}", f"rejected {kind} odometry: {problem.text}")
         else:
-            self.get_logger().warning(f"step {k}: holding the last command: {problem}",
-                                      throttle_duration_sec=5.0)
-        decision = self.decisions.decide(k, problem is None)
-        if decision.action is Action.SKIP:
+            self._latest[kind] = sample
+            if kind == self.feedback_kind:
+                x = np.array(self.continuity.apply(self._state(sample)), dtype=np.float64)
+                self._feedback = (sample.stamp_ns, x)
+        if kind == self.feedback_kind:
+            self._realtime_step(now_ns, from_timer=False)
+
+    def _tick(self) -> None:
+        """Control timer (steady clock, control_period): re-evaluates without a message, so stale data
+        is detected within one period; keeps the commands flowing (zero, or the held law command)."""
+        if self.outputs is not None:
+            self._realtime_step(self.get_clock().now().nanoseconds, from_timer=True)
+
+    def _realtime_step(self, now_ns: int, from_timer: bool) -> None:
+        """One realtime evaluation: a feedback message arrived (valid or not), or the control timer fired.
+
+        The law runs on new feedback once per control_period of feedback stamps (its command stamped
+        like that feedback), or at once when it must restart. Zero thrust goes out at once when the
+        supervisor starts demanding it. Otherwise the command in force (zero, or the held law command,
+        stamped with the node clock) is published again only when nothing went out for most of a
+        period, so a flood of input messages cannot flood the thrusters."""
+        if self.outputs is None:
             return
-        if decision.action is Action.COMPUTE:
+        safety = self.supervisor.evaluate(now_ns)
+        self._publish_diagnostics_on_change()
+        if safety.verdict is Verdict.SILENT:
+            self._last_verdict = Verdict.SILENT
+            return
+        quiet = time.monotonic() - self._last_publish >= 0.9 * self.settings.control_period_ns * 1e-9
+        if safety.verdict is Verdict.ZERO:
+            if self._last_verdict is not Verdict.ZERO or quiet:
+                self._published(self.outputs.publish_zero(now_ns))
+            self._last_verdict = Verdict.ZERO
+            return
+        self._last_verdict = Verdict.RUN
+        assert self._feedback is not None
+        stamp_ns, x_fb = self._feedback
+        period = self.settings.control_period_ns
+        restart = safety.reset_law or self.held is None or self.decisions.pending_switch is not None
+        due = not from_timer and not (0 <= stamp_ns - self._last_compute_ns < period - period // 100)
+        if not (restart or due):
+            if quiet:
+                assert self.held is not None
+                self._published(self.outputs.publish_law(self.held.output, self.held.law, now_ns))
+            return
+        self._last_compute_ns = stamp_ns
+        self._ticks += 1
+        decision = self.decisions.decide(self._ticks, True)
+        self._evaluate(decision, safety.reset_law, stamp_ns * 1e-9, x_fb, self._latest,
+                       now_ns if from_timer else stamp_ns, self._ticks)
+        self._last_publish = time.monotonic()
+
+    def _published(self, _: Any) -> None:
+        self._last_publish = time.monotonic()
+
+    # ------------------------------------------------------------------ lockstep
+    def _step(self, stamp_ns: int, inputs: dict[str, Any]) -> None:
+        assert self.step_clock is not None
+        self.step_clock.set(stamp_ns)
+        k, rest = divmod(stamp_ns, self.dt_ns)
+        for kind, sample in inputs.items():
+            problem = InputProblem(OFF_GRID, f"stamp {stamp_ns} ns is not on the step grid (dt {self.dt_ns} ns)") \
+                if (rest or k < 0) else self._check(sample, None)
+            self.watchdog.observe(kind, stamp_ns, problem)
+            if problem is not None:
+                self._warn(f"{kind}:{problem.code}", f"step {k}: rejected {kind}: {problem.text}")
+        x_fb: np.ndarray | None = None
+        feedback = inputs[self.feedback_kind]
+        if self.watchdog.records[self.feedback_kind].problem is None:
+            x_fb = np.array(self.continuity.apply(self._state(feedback)), dtype=np.float64)
+        safety = self.supervisor.evaluate(None)  # lockstep: the stamps are the clock, only validity counts
+        self._publish_diagnostics_on_change()
+        if safety.verdict is Verdict.SILENT or self.outputs is None:
+            return
+        if safety.verdict is Verdict.RUN:
             assert x_fb is not None
-            self._compute(k, stamp_ns, x_fb, inputs, decision.switch_to)
-        elif self.held is not None:
-            self._publish(self.held, stamp_ns)
-        if self.time_mode == "lockstep" and k == self.n_steps:
+            decision = self.decisions.decide(k, True)
+            if decision.action is Action.SKIP:
+                return
+            self._evaluate(decision, safety.reset_law, (k * self.dt_ns) * 1e-9, x_fb, inputs, stamp_ns, k)
+        else:
+            self.outputs.publish_zero(stamp_ns)
+            self._warn(f"zero:{safety.reason}", f"step {k}: zero thrust: {safety.reason}")
+        if k == self.n_steps:
             self.run.stop(EXIT_OK, f"published the commands of the last step (k = {k}); exiting")
 
-    def _compute(self, k: int, stamp_ns: int, x_fb: np.ndarray, inputs: dict[str, Any], switch_to: str | None) -> None:
+    # ------------------------------------------------------------------ the law
+    def _evaluate(self, decision: Decision, reset: bool, t: float, x_fb: np.ndarray, inputs: dict[str, Any],
+                  stamp_ns: int, k: int) -> None:
+        """COMPUTE (or a restart after an interruption) runs the law; HOLD publishes the held output."""
+        assert self.outputs is not None
+        if reset and decision.action is not Action.COMPUTE:
+            decision = Decision(Action.COMPUTE, switch_to=self.decisions.pending_switch)
+        if decision.action is Action.HOLD and self.held is not None:
+            self.outputs.publish_law(self.held.output, self.held.law, stamp_ns)
+            return
+        switch_to = decision.switch_to
         name = switch_to or self.decisions.current
         law = self.laws[name]
-        if switch_to is not None:
-            law.reset(x_fb)  # the new law starts from the current measured state
-        ref = inputs["reference"].state()
-        heading_xy = np.array(inputs["measured"].values[0:2], dtype=np.float64) if self.authors_mode else None
-        t = (k * self.dt_ns) * 1e-9
+        if switch_to is not None or reset:
+            law.reset(x_fb)  # starts from the current measured state (switch, or resume after a stop)
+            if reset:
+                self.get_logger().info(f"{name} restarted from the measured state")
+        ref = np.array(self._state(inputs["reference"]), dtype=np.float64)
+        if self.settings.unwrap_reference:
+            ref[3:6] = unwrap_to(ref[3:6], x_fb[3:6])
+        heading_xy = np.array(self._state(inputs["measured"])[0:2], dtype=np.float64) if self.authors_mode else None
         with np.errstate(over="ignore", invalid="ignore"):
             out = law.update(t, x_fb, ref[:6], ref[6:], heading_xy=heading_xy)
+        self.outputs.stats.evaluated()
         finite = bool(np.all(np.isfinite(out.tau_c)))
         action = self.decisions.computed(k, switch_to, finite)
         if switch_to is not None:
@@ -384,28 +551,53 @@ class ControllerNode(LifecycleNode):
         if action is Action.COMPUTE:
             self.held = _Held(out, name)
         else:
-            self.get_logger().warning(f"step {k}: {name} gave a non-finite demand; holding the last command",
-                                      throttle_duration_sec=5.0)
+            self._warn("nonfinite", f"step {k}: {name} gave a non-finite demand; holding the last command")
         if self.held is not None:
-            self._publish(self.held, stamp_ns)
+            self.outputs.publish_law(self.held.output, self.held.law, stamp_ns)
+        else:
+            self.outputs.publish_zero(stamp_ns)
 
-    def _publish(self, held: _Held, stamp_ns: int) -> None:
-        out = held.output
-        f = out.thrusts
-        pubs = self._pubs
-        pubs["thruster_forces"].publish(self._thrust_encoder.encode(f))
-        pubs["commanded_wrench"].publish(self._wrench_encoder.encode(out.tau_c, stamp_ns))
-        pubs["thruster_forces_stamped"].publish(self._thrust_record_encoder.encode(f, stamp_ns))
-        if self._cmd_pubs:
-            for pub, value in zip(self._cmd_pubs, f.tolist()):
-                pub.publish(encode_float64(value))
-        if out.internals:
-            for key, (labels, values, frame_id) in internal_vectors(held.law, out.internals).items():
-                cache_key = (key, labels, frame_id)
-                encoder = self._internal_encoders.get(cache_key)
-                if encoder is None:
-                    encoder = self._internal_encoders[cache_key] = JointStateEncoder(labels, frame_id=frame_id)
-                pubs[key].publish(encoder.encode(values, stamp_ns))
+    # ------------------------------------------------------------------ diagnostics
+    def _publish_diagnostics_on_change(self) -> None:
+        if self.supervisor.take_change():
+            self.get_logger().info(f"state: {self.supervisor.status.state}"
+                                   + (f" ({self.supervisor.status.fault_text})" if self.supervisor.status.fault_text
+                                      else ""))
+            self._publish_diagnostics()
+
+    def _publish_diagnostics(self, periodic: bool = False) -> None:
+        if self._diag_pub is None:
+            return
+        outputs = self.outputs
+        stats = None
+        window_events = 0
+        if outputs is not None:
+            stats = outputs.stats.window(time.monotonic()) if periodic else outputs.stats.last
+            window_events = outputs.guard_events_window
+            if periodic:
+                outputs.guard_events_window = 0
+        now_ns = self.get_clock().now().nanoseconds
+        arming = self.supervisor.arming
+        extra: dict[str, Any] = {
+            "lifecycle_active": arming.active, "armed": arming.armed, "estop_latched": arming.estop_latched,
+            "time_mode": self.time_mode, "frame_convention": self.convention,
+            "commands_published": outputs.stats.total_commands if outputs else 0,
+            "zero_commands_published": outputs.stats.total_zero if outputs else 0,
+            "fault_episodes": self.supervisor.faults, "last_guard_event": outputs.last_guard_event if outputs else "",
+        }
+        for kind in self.kinds:
+            rec = self.watchdog.records[kind]
+            age = self.watchdog.age_ns(kind, now_ns)
+            extra[f"{kind}_received"] = rec.received
+            extra[f"{kind}_rejected"] = rec.rejected
+            extra[f"{kind}_last_rejection"] = rec.last_rejection
+            extra[f"{kind}_age_s"] = "" if age is None or self.lockstep else f"{age * 1e-9:.3f}"
+        level, message, values = report(self.supervisor.status, self.decisions.current, stats, extra,
+                                        guard_events=outputs.guard_events if outputs else 0,
+                                        guard_events_in_window=window_events)
+        status = conv.diagnostic_status(f"{self.get_name()}: safety", level, message, values,
+                                        hardware_id=self.settings.hardware_id)
+        self._diag_pub.publish(conv.diagnostic_array(max(now_ns, 0), [status]))
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -86,25 +85,9 @@ def _seconds(node: Any, name: str, default: float, description: str, allow_zero:
     return v
 
 
-def _declare_common_optional(node: Any) -> CommonParameters:
-    from auv_msgs_py.ros_runtime import scenario_params as sp
-
-    try:
-        return declare_common(node, require_scenario=False)  # type: ignore[call-arg]
-    except TypeError:
-        pass
-    scenario = declare_typed(node, "scenario_file", "", "resolved scenario YAML", True)
-    prefix = declare_typed(node, sp.PREFIX_PARAMETER, sp.DEFAULT_PREFIX, "namespace of the suite's topics", True)
-    recorder = declare_typed(node, "wait_for_recorder", False, "lockstep: wait for the recorder", True)
-    startup = declare_typed(node, "startup_timeout", 30.0, "s to wait for lockstep peers at start-up", True)
-    step = declare_typed(node, "step_timeout", 10.0, "s a lockstep step may wait for its inputs", True)
-    return CommonParameters(Path(scenario) if scenario else None, sp.normalize_prefix(prefix), recorder,  # type: ignore[arg-type]
-                            sp._positive("startup_timeout", startup), sp._positive("step_timeout", step))
-
-
 def read_settings(node: Any) -> ControllerSettings:
     """Declare and validate every parameter of the controller node."""
-    common = _declare_common_optional(node)  # TEMP until scenario_params gains require_scenario
+    common = declare_common(node, require_scenario=False)
     vehicle_file = declare_typed(node, "vehicle_file", "", "vehicle YAML (or shipped name); replaces the scenario's "
                                                            "vehicle section", True)
     controller_file = declare_typed(node, "controller_file", "", "controller options YAML ('' = the scenario's "
@@ -228,7 +211,3 @@ def read_settings(node: Any) -> ControllerSettings:
         wrench_output=wrench_output, diagnostics_period=diag, hardware_id=hardware_id or vehicle.name,
         estop_topic=estop_topic, input_qos=input_qos, unwrap_reference=unwrap,
         thruster_topic_names=tuple(topic_names), cmd_topics=cmd_topics, publish_cmd_thrust=publish_cmd)
-
-
-def scenario_path(settings: ControllerSettings) -> Path | None:
-    return settings.common.scenario_file

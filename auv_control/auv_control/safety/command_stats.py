@@ -1,10 +1,11 @@
 """Loop rate and saturation fraction of the published commands over a reporting window.
 
-The node calls ``record(saturated, zero, t_s)`` for every command it publishes and ``window(t_s)``
-when it reports (/diagnostics at ~1 Hz), which returns the window's numbers and starts a new one.
-Rate = commands / window length (s, the caller's clock: wall time for a loop rate); saturation
-fraction = share of the law's commands (zero commands excluded) with at least one thruster at
-its limit. Pure.
+The node calls ``record(saturated, zero)`` for every command it publishes, ``evaluated()`` for
+every evaluation of the law, and ``window(t_s)`` when it reports (/diagnostics at ~1 Hz), which
+returns the window's numbers and starts a new one. Loop rate = published commands / window length
+(s, the caller's clock: wall time), law rate = law evaluations / window length; saturation fraction
+= share of the law's commands (zero commands excluded) with at least one thruster at its limit.
+Pure.
 """
 from __future__ import annotations
 
@@ -19,6 +20,7 @@ class WindowStats:
     zero_commands: int
     rate_hz: float
     saturation_fraction: float
+    law_rate_hz: float = 0.0
 
 
 class CommandStats:
@@ -26,7 +28,7 @@ class CommandStats:
 
     def __init__(self, t0_s: float) -> None:
         self._start = t0_s
-        self._n = self._law = self._zero = self._sat = 0
+        self._n = self._law = self._zero = self._sat = self._evals = 0
         self.total_commands = 0
         self.total_zero = 0
         self.last: WindowStats | None = None
@@ -42,12 +44,16 @@ class CommandStats:
             if saturated:
                 self._sat += 1
 
+    def evaluated(self) -> None:
+        self._evals += 1
+
     def window(self, t_s: float) -> WindowStats:
         seconds = max(t_s - self._start, 0.0)
         stats = WindowStats(seconds, self._n, self._law, self._zero,
                             self._n / seconds if seconds > 0 else 0.0,
-                            self._sat / self._law if self._law else 0.0)
+                            self._sat / self._law if self._law else 0.0,
+                            self._evals / seconds if seconds > 0 else 0.0)
         self._start = t_s
-        self._n = self._law = self._zero = self._sat = 0
+        self._n = self._law = self._zero = self._sat = self._evals = 0
         self.last = stats
         return stats

@@ -44,6 +44,7 @@ def report(status: SafetyStatus, controller: str, stats: WindowStats | None, ext
         "fault": status.fault_text,
         "fault_code": status.fault_code,
         "loop_rate_hz": f"{stats.rate_hz:.3f}" if stats else "",
+        "law_rate_hz": f"{stats.law_rate_hz:.3f}" if stats else "",
         "saturation_fraction": f"{stats.saturation_fraction:.4f}" if stats else "",
         "commands_in_window": str(stats.commands) if stats else "",
         "zero_commands_in_window": str(stats.zero_commands) if stats else "",

@@ -16,6 +16,9 @@ reference of a step before its measurement arrives (takes the reference off the 
 measured here: ~+30 % lockstep steps/s of the five-node graph); 0 answers each /clock t_k with
 sample k.
 
+frame_convention (NED | ENU, default NED): the convention of the reference and the path (REP-103
+frames odom_ned + base_link_frd, or odom + base_link).
+
 Topics: publishes <prefix>/guidance/path (nav_msgs/Path, latched: reliable + transient local, once
 at start, header stamp t_0, pose stamps t_k) and, for every /clock message t_k, <prefix>/guidance/
 reference (nav_msgs/Odometry stamped t_k, odom_ned -> base_link_frd: pose = eta_ref, twist = the
@@ -41,9 +44,15 @@ from auv_msgs_py.ros_runtime.lockstep_gate import PublisherReaders
 from auv_msgs_py.ros_runtime.node_main import EXIT_OK, run_node
 from auv_msgs_py.ros_runtime.participant import Participant
 from auv_msgs_py.ros_runtime.qos_profiles import topic_qos
-from auv_msgs_py.ros_runtime.scenario_params import declare_common, declare_typed, load_scenario, read_section
+from auv_msgs_py.ros_runtime.scenario_params import (
+    declare_common,
+    declare_frame_convention,
+    declare_typed,
+    load_scenario,
+    read_section,
+)
 from auv_msgs_py.ros_runtime.scenario_timing import step_timing
-from auv_msgs_py.topics import topic_name, topic_spec
+from auv_msgs_py.topics import topic_name
 
 from ..guidance_config import RegulationSpec, SpiralSpec, build_reference
 from ..reference import Reference
@@ -78,11 +87,12 @@ def reference_sample(reference: Reference, k: int) -> tuple[np.ndarray, np.ndarr
     return reference.eta[i], reference.nu[i]
 
 
-def path_message(reference: Reference, max_poses: int) -> Any:
-    """nav_msgs/Path of the reference (stamps t_k, header t_0) as the runner's bag writes it."""
+def path_message(reference: Reference, max_poses: int, convention: str = "NED") -> Any:
+    """nav_msgs/Path of the reference (stamps t_k, header t_0) as the runner's bag writes it (in ``convention``)."""
     n = len(reference.t)
     stamps = np.arange(n, dtype=np.int64) * reference.dt_ns if n > 1 else np.zeros(1, dtype=np.int64)
-    return conv.eta_samples_to_path(reference.eta, stamps, header_stamp_ns=0, max_poses=max_poses)
+    return conv.eta_samples_to_path(reference.eta, stamps, header_stamp_ns=0, max_poses=max_poses,
+                                    convention=convention)
 
 
 class ReferenceNode:
@@ -128,13 +138,13 @@ class ReferenceNode:
             self.reference = build_reference(spec)
         except ValueError as exc:
             raise ConfigError("trajectory", str(exc), common.scenario_file) from None
-        out = topic_spec("reference_state")
-        self.encoder = OdometryEncoder(out.frame_id, out.child_frame_id)
+        frames = declare_frame_convention(node)
+        self.encoder = OdometryEncoder(frames.world_frame, frames.body_frame, convention=frames.convention)
         self.path_pub = self.run.output(Path, topic_name("reference_path", common.topic_prefix),
                                         topic_qos("reference_path", mode))
         self.pub = self.run.output(Odometry, topic_name("reference_state", common.topic_prefix),
                                    topic_qos("reference_state", mode))
-        self.path = path_message(self.reference, max_poses)
+        self.path = path_message(self.reference, max_poses, frames.convention)
         self.sub: Any = None
 
     @property

@@ -9,7 +9,9 @@ function's own message and compute the changing numbers with the same helpers
 (frames.euler_to_quat_tuple, conversions.ns_to_sec_nanosec), so what goes on the wire is what
 the conversion function would have produced (tests/nodes/test_cdr_codecs.py checks this value by
 value). Decoders mirror conversions.odometry_to_state / wrench_stamped_to_wrench /
-float64_multi_array_to_thrusts for the NED convention the suite uses.
+float64_multi_array_to_thrusts; the odometry and wrench codecs also write the ENU/FLU convention
+(``convention='ENU'``, formulas of wire_conventions.py), decoders return the wire numbers and
+wire_conventions.state_from_odometry_values turns ENU ones into the NED/FRD state.
 
 CDR (XCDR1 little endian, as rclpy writes it): 4-byte encapsulation header, then each field aligned
 to its size (max 8) relative to the end of that header; strings and sequences start with a uint32
@@ -26,6 +28,7 @@ import numpy as np
 from .. import conversions as conv
 from ..frames import euler_to_quat_tuple, quat_to_euler_tuple
 from ..vector_layouts import parse_thrust_layout_label, thrust_layout_label
+from .wire_conventions import odometry_numbers, state_from_odometry_values, wrench_numbers
 
 _ORIGIN = 4
 _U32 = struct.Struct("<I")
@@ -115,12 +118,15 @@ def decode_float64(raw: bytes) -> float:
 
 # ============================================================================ odometry
 class OdometryEncoder:
-    """nav_msgs/Odometry of a NED/FRD state (conversions.state_to_odometry) with fixed frames and covariances."""
+    """nav_msgs/Odometry of a NED/FRD state (conversions.state_to_odometry) with fixed frames and covariances,
+    written in ``convention`` (NED: as is; ENU: position, orientation, twist and covariances in ENU/FLU)."""
 
     def __init__(self, frame_id: str, child_frame_id: str, pose_covariance: Any = None,
-                 twist_covariance: Any = None) -> None:
-        msg = conv.state_to_odometry(np.zeros(12), 0, frame_id=frame_id, child_frame_id=child_frame_id,
-                                     pose_covariance=pose_covariance, twist_covariance=twist_covariance)
+                 twist_covariance: Any = None, convention: str = "NED") -> None:
+        self.convention = conv.check_convention(convention)
+        msg = conv.state_to_odometry(np.zeros(12), 0, convention=self.convention, frame_id=frame_id,
+                                     child_frame_id=child_frame_id, pose_covariance=pose_covariance,
+                                     twist_covariance=twist_covariance)
         self._buf = _serialize(msg)
         p = _string_end(self._buf, 12)  # header.frame_id
         p = _string_end(self._buf, p)  # child_frame_id
@@ -129,8 +135,15 @@ class OdometryEncoder:
 
     def encode(self, state: Sequence[float], stamp_ns: int) -> bytes:
         """Bytes of state_to_odometry(state, stamp_ns, ...) for a (12,) state [eta; nu]."""
-        x, y, z, phi, theta, psi, u, v, w, p, q, r = (state.tolist() if isinstance(state, np.ndarray)
-                                                      else [float(s) for s in state])
+        values = state.tolist() if isinstance(state, np.ndarray) else [float(s) for s in state]
+        if self.convention != "NED":
+            numbers = odometry_numbers(values, self.convention)
+            buf = self._buf
+            _STAMP.pack_into(buf, 4, *_stamp(stamp_ns))
+            _D7.pack_into(buf, self._pose_at, *numbers[:7])
+            _D6.pack_into(buf, self._twist_at, *numbers[7:])
+            return bytes(buf)
+        x, y, z, phi, theta, psi, u, v, w, p, q, r = values
         qw, qx, qy, qz = euler_to_quat_tuple(phi, theta, psi)
         buf = self._buf
         _STAMP.pack_into(buf, 4, *_stamp(stamp_ns))
@@ -172,8 +185,11 @@ class OdometrySample:
         phi, theta, psi = quat_to_euler_tuple(qw, qx, qy, qz)
         return np.array([px, py, pz, phi, theta, psi, vx, vy, vz, wx, wy, wz], dtype=np.float64)
 
-    def state_list(self) -> list[float]:
-        """The same numbers as state(), as a list."""
+    def state_list(self, convention: str = "NED") -> list[float]:
+        """The same numbers as state(), as a list; ``convention='ENU'``: the sample is ENU/FLU on the wire
+        (the result is still the NED/FRD state, as conversions.odometry_to_state(msg, 'ENU'))."""
+        if convention != "NED":
+            return state_from_odometry_values(self.values, convention)
         px, py, pz, qw, qx, qy, qz, vx, vy, vz, wx, wy, wz = self.values
         phi, theta, psi = quat_to_euler_tuple(qw, qx, qy, qz)
         return [px, py, pz, phi, theta, psi, vx, vy, vz, wx, wy, wz]
@@ -190,6 +206,9 @@ def decode_odometry(raw: bytes) -> OdometrySample:
         frame_id, p = _string_at(raw, 12)
         child, p = _string_at(raw, p)
         p = _align(p, 8)
+        end = p + 8 * (_POSE_DOUBLES + 6 + 36)  # pose, twist and its covariance: the message's last field
+        if len(raw) < end:
+            raise ValueError(f"malformed Odometry: {len(raw)} bytes, expected {end} (truncated)")
         px, py, pz, qx, qy, qz, qw = _D7.unpack_from(raw, p)
         twist = _D6.unpack_from(raw, p + 8 * _POSE_DOUBLES)
     except struct.error as exc:
@@ -209,9 +228,11 @@ def decode_odometry_covariances(raw: bytes) -> tuple[np.ndarray, np.ndarray]:
 
 # ============================================================================ wrench
 class WrenchStampedEncoder:
-    """geometry_msgs/WrenchStamped of a body wrench (conversions.wrench_to_wrench_stamped, NED/FRD)."""
+    """geometry_msgs/WrenchStamped of a body wrench in FRD (conversions.wrench_to_wrench_stamped), written
+    in ``convention`` (ENU: FLU components)."""
 
-    def __init__(self, frame_id: str) -> None:
+    def __init__(self, frame_id: str, convention: str = "NED") -> None:
+        self.convention = conv.check_convention(convention)
         self._buf = _serialize(conv.wrench_to_wrench_stamped(np.zeros(6), 0, frame_id=frame_id))
         self._at = _align(_string_end(self._buf, 12), 8)
 
@@ -219,6 +240,8 @@ class WrenchStampedEncoder:
         values = tau.tolist() if isinstance(tau, np.ndarray) else [float(v) for v in tau]
         if len(values) != 6:
             raise ValueError(f"wrench: expected 6 values, got {len(values)}")
+        if self.convention != "NED":
+            values = wrench_numbers(values, self.convention)
         buf = self._buf
         _STAMP.pack_into(buf, 4, *_stamp(stamp_ns))
         _D6.pack_into(buf, self._at, *values)

@@ -6,11 +6,15 @@ Everything here raises ConfigError(field, problem, source): node_main turns that
 exit code 2. Parameter type mismatches (``-p step_timeout:=abc``) become ConfigErrors too.
 
 Common parameters (declared by ``declare_common``):
-  scenario_file (string, required)  resolved scenario YAML
+  scenario_file (string, required)  resolved scenario YAML (optional for nodes that can run without
+                                     one: declare_common(require_scenario=False) gives None)
   topic_prefix (string, '/auv')      namespace of the suite's topics (topics.py)
   wait_for_recorder (bool, false)    lockstep start-up also waits for the bag recorder's readers
   startup_timeout (double, 30.0)     s of wall time to wait for lockstep peers at start-up
   step_timeout (double, 10.0)        s of wall time a lockstep step may wait for its inputs
+
+``declare_frame_convention`` adds ``frame_convention`` (NED | ENU, default NED): the convention of
+the odometry, reference and wrench topics (REP-103/105; NED/FRD frame ids carry _ned / _frd).
 """
 from __future__ import annotations
 
@@ -21,6 +25,7 @@ from pathlib import Path
 from typing import Any, Callable, Mapping, TypeVar
 
 from ..config_loading import ConfigError, load_yaml_mapping
+from ..frames import body_frame_id, check_convention, world_frame_id
 from ..topics import DEFAULT_PREFIX, PREFIX_PARAMETER, normalize_prefix
 
 T = TypeVar("T")
@@ -47,7 +52,7 @@ def declare_typed(node: Any, name: str, default: Any, description: str, read_onl
 class CommonParameters:
     """The parameters of declare_common (see the module doc)."""
 
-    scenario_file: Path
+    scenario_file: Path | None
     topic_prefix: str
     wait_for_recorder: bool
     startup_timeout: float
@@ -60,23 +65,44 @@ def _positive(name: str, value: float) -> float:
     return value
 
 
-def declare_common(node: Any) -> CommonParameters:
-    """Declare and validate the common parameters; ConfigError if scenario_file is missing."""
+def declare_common(node: Any, require_scenario: bool = True) -> CommonParameters:
+    """Declare and validate the common parameters; ConfigError if scenario_file is missing and required
+    (not required: an empty scenario_file gives ``scenario_file = None``)."""
     scenario = declare_typed(node, "scenario_file", "", "resolved scenario YAML (auv-experiment resolve)", True)
     prefix = declare_typed(node, PREFIX_PARAMETER, DEFAULT_PREFIX, "namespace of the suite's topics", True)
     recorder = declare_typed(node, "wait_for_recorder", False,
                              "lockstep start-up also waits until the bag recorder subscribed", True)
     startup = declare_typed(node, "startup_timeout", 30.0, "s to wait for lockstep peers at start-up", True)
     step = declare_typed(node, "step_timeout", 10.0, "s a lockstep step may wait for its inputs", True)
-    if not scenario:
+    if not scenario and require_scenario:
         raise ConfigError("scenario_file", "required parameter is not set "
                                            "(--ros-args -p scenario_file:=OUT/scenario.yaml)")
     try:
         prefix = normalize_prefix(prefix)
     except ValueError as exc:
         raise ConfigError(PREFIX_PARAMETER, str(exc)) from None
-    return CommonParameters(Path(scenario), prefix, recorder, _positive("startup_timeout", startup),
-                            _positive("step_timeout", step))
+    return CommonParameters(Path(scenario) if scenario else None, prefix, recorder,
+                            _positive("startup_timeout", startup), _positive("step_timeout", step))
+
+
+@dataclass(frozen=True)
+class FrameChoice:
+    """The wire convention of a node and its frame ids (frames.world_frame_id / body_frame_id)."""
+
+    convention: str
+    world_frame: str
+    body_frame: str
+
+
+def declare_frame_convention(node: Any) -> FrameChoice:
+    """Declare ``frame_convention`` (NED | ENU, default NED) and return it with its frame ids."""
+    value = declare_typed(node, "frame_convention", "NED", "NED | ENU: convention of the odometry, reference "
+                                                          "and wrench topics (REP-103)", True)
+    try:
+        conv = check_convention(value)
+    except ValueError as exc:
+        raise ConfigError("frame_convention", str(exc)) from None
+    return FrameChoice(conv, world_frame_id(conv), body_frame_id(conv))
 
 
 def load_scenario(path: str | os.PathLike[str]) -> dict[str, Any]:

@@ -14,6 +14,9 @@ lead_steps (int, 1): lockstep only, publish the wrench of step k + lead_steps on
 (steps 0 .. lead_steps - 1 as soon as the gate opens), so it is there before the simulator needs it;
 0 answers each /clock t_k with the wrench of step k.
 
+frame_convention (NED | ENU, default NED): the wrench is written in base_link_frd (FRD) or
+base_link (FLU).
+
 Topics: subscribes /clock (reliable; one message per simulator step); publishes
 <prefix>/disturbance/wrench (geometry_msgs/WrenchStamped, frame base_link_frd, stamp = the clock
 value t_k): what the simulator applies over [t_k, t_k + dt] and what the recorder stores as the
@@ -34,9 +37,9 @@ from auv_msgs_py.ros_runtime.lockstep_gate import PublisherReaders
 from auv_msgs_py.ros_runtime.node_main import EXIT_OK, run_node
 from auv_msgs_py.ros_runtime.participant import Participant
 from auv_msgs_py.ros_runtime.qos_profiles import topic_qos
-from auv_msgs_py.ros_runtime.scenario_params import declare_common, declare_typed
+from auv_msgs_py.ros_runtime.scenario_params import declare_common, declare_frame_convention, declare_typed
 from auv_msgs_py.ros_runtime.sim_clock import StepClock, default_use_sim_time
-from auv_msgs_py.topics import topic_name, topic_spec
+from auv_msgs_py.topics import topic_name
 
 from .scenario_sections import read_sim_scenario
 from .step_semantics import external_wrench
@@ -80,7 +83,8 @@ class DisturbanceNode:
             raise ConfigError("lead_steps", f"must be >= 0, got {lead}")
         self.lead = lead if mode == "lockstep" else 0
         self._next = 0
-        self.encoder = WrenchStampedEncoder(topic_spec("disturbance_wrench").frame_id or "")
+        frames = declare_frame_convention(node)
+        self.encoder = WrenchStampedEncoder(frames.body_frame, convention=frames.convention)
         self.pub = self.run.output(WrenchStamped, topic_name("disturbance_wrench", common.topic_prefix),
                                    topic_qos("disturbance_wrench", mode))
         self.sub: Any = None

@@ -11,7 +11,9 @@ publishes the noisy sample itself (the controller then takes its feedback from t
 and only the heading position from this topic, MODEL.md section 4).
 
 Parameters: scenario_file (required), topic_prefix ('/auv'), wait_for_recorder (false),
-startup_timeout (30.0 s), step_timeout (unused here), time_mode ('' = the scenario's).
+startup_timeout (30.0 s), step_timeout (unused here), time_mode ('' = the scenario's),
+frame_convention (NED | ENU, default NED): the convention of both odometry topics (REP-103 frames
+odom_ned + base_link_frd or odom + base_link); the noise is applied to the NED/FRD state.
 
 Topics: subscribes <prefix>/odometry/true; publishes <prefix>/odometry/measured (nav_msgs/Odometry,
 same stamp t_k and frames; pose/twist covariance = the model's covariance(): diagonal std^2 for
@@ -41,9 +43,9 @@ from auv_msgs_py.ros_runtime.lockstep_gate import PublisherReaders
 from auv_msgs_py.ros_runtime.node_main import EXIT_OK, run_node
 from auv_msgs_py.ros_runtime.participant import Participant
 from auv_msgs_py.ros_runtime.qos_profiles import topic_qos
-from auv_msgs_py.ros_runtime.scenario_params import declare_common, declare_typed
+from auv_msgs_py.ros_runtime.scenario_params import declare_common, declare_frame_convention, declare_typed
 from auv_msgs_py.ros_runtime.sim_clock import StepClock, default_use_sim_time
-from auv_msgs_py.topics import topic_name, topic_spec
+from auv_msgs_py.topics import topic_name
 
 from .scenario_sections import read_sim_scenario
 from .step_semantics import published_measurement
@@ -85,14 +87,15 @@ class NoiseNode:
         self.n_steps = sim.n_steps
         self.continuity = AngleContinuity(sim.initial_state[3:6])
         self._last: np.ndarray | None = None
-        self.true_spec = topic_spec("odom_true")
-        out_spec = topic_spec("odom_measured")
-        self.encoder = OdometryEncoder(out_spec.frame_id, out_spec.child_frame_id, pose_cov, twist_cov)
+        frames = declare_frame_convention(node)
+        self.convention = frames.convention
+        self.frames = (frames.world_frame, frames.body_frame)  # of both topics (topics.py: the same frames)
+        self.encoder = OdometryEncoder(frames.world_frame, frames.body_frame, pose_cov, twist_cov,
+                                       convention=frames.convention)
         # Without a noise model the measurement is the true state: the received bytes are exactly what
         # the encoder would write (same frames, zero covariance), and forwarding them skips a lossy
         # quaternion -> angles -> quaternion round trip.
-        self.forward = self.noise is None and (out_spec.frame_id, out_spec.child_frame_id) == (
-            self.true_spec.frame_id, self.true_spec.child_frame_id)
+        self.forward = self.noise is None
         self.pub = self.run.output(Odometry, topic_name("odom_measured", common.topic_prefix),
                                    topic_qos("odom_measured", mode))
         self.sub: Any = None
@@ -123,7 +126,7 @@ class NoiseNode:
         except ValueError as exc:
             self.node.get_logger().warning(f"ignoring true odometry: {exc}", throttle_duration_sec=5.0)
             return
-        problem = sample.problem(self.true_spec.frame_id, self.true_spec.child_frame_id)
+        problem = sample.problem(*self.frames)
         k, rest = divmod(sample.stamp_ns, self.dt_ns)
         if problem is None and (rest or k < 0):
             problem = f"stamp {sample.stamp_ns} ns is not on the step grid (dt {self.dt_ns} ns)"
@@ -136,7 +139,7 @@ class NoiseNode:
             if k == self.n_steps:
                 self.run.stop(EXIT_OK, f"published the last sample (k = {k}); exiting")
             return
-        x_true = np.array(self.continuity.apply(sample.state_list()), dtype=np.float64)
+        x_true = np.array(self.continuity.apply(sample.state_list(self.convention)), dtype=np.float64)
         x_pub = published_measurement(self.noise, k, x_true, self.noise_mode, self._last)
         if self.noise_mode == "sensor":
             self._last = x_pub

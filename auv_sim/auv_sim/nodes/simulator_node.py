@@ -15,6 +15,9 @@ Parameters (common ones: auv_msgs_py.ros_runtime.scenario_params):
       odometry; -1 = noise injector [+ controller when noise.mode is authors] [+ recorder]
   expected_clock_readers (int, -1): reliable /clock readers to wait for; -1 = reference node +
       disturbance injector [+ recorder]
+  frame_convention (string, NED): NED | ENU, the convention of odometry/true and of the disturbance
+      wrench it accepts (REP-103 frames odom_ned + base_link_frd, or odom + base_link); a wrench in
+      another frame stops a lockstep run (exit 1), realtime ignores it
   wait_every_step (bool, false): lockstep, control_period > dt: also wait for the controller's
       (held) command on non-control steps (slower; keeps header-less command messages inside
       their step for a recorder that stamps them by /clock)
@@ -68,8 +71,9 @@ from auv_msgs_py.ros_runtime.node_main import (
 )
 from auv_msgs_py.ros_runtime.participant import Participant
 from auv_msgs_py.ros_runtime.qos_profiles import topic_qos
-from auv_msgs_py.ros_runtime.scenario_params import declare_common, declare_typed
-from auv_msgs_py.topics import topic_name, topic_spec
+from auv_msgs_py.ros_runtime.scenario_params import declare_common, declare_frame_convention, declare_typed
+from auv_msgs_py.ros_runtime.wire_conventions import wrench_from_numbers
+from auv_msgs_py.topics import topic_name
 
 from ..plant import Plant
 from ..vehicle import Vehicle
@@ -132,8 +136,10 @@ class SimulatorNode:
         from std_msgs.msg import Float64MultiArray
 
         prefix = common.topic_prefix
-        spec = topic_spec("odom_true")
-        self.odom_encoder = OdometryEncoder(spec.frame_id, spec.child_frame_id)
+        frames = declare_frame_convention(node)
+        self.convention = frames.convention
+        self.wrench_frame = frames.body_frame.encode()
+        self.odom_encoder = OdometryEncoder(frames.world_frame, frames.body_frame, convention=frames.convention)
         self.thrust_decoder = ThrustArrayDecoder(self.vehicle.allocation.names)
         self.odom_pub = self.run.output(Odometry, topic_name("odom_true", prefix), topic_qos("odom_true", mode))
         self.clock_pub = self.run.output(Clock, topic_name("clock", prefix), topic_qos("clock", mode))
@@ -208,11 +214,16 @@ class SimulatorNode:
 
     def _on_disturbance(self, raw: bytes) -> None:
         try:
-            stamp_ns, _, values = decode_wrench_stamped(raw)
+            stamp_ns, frame_id, values = decode_wrench_stamped(raw)
+            if frame_id != self.wrench_frame:
+                raise ValueError(f"frame_id {frame_id.decode(errors='replace')!r} is not the expected "
+                                 f"{self.wrench_frame.decode()!r} ({self.convention})")
         except ValueError as exc:
             if self.time_mode == "lockstep":
                 self.run.stop(EXIT_RUNTIME_ERROR, f"disturbance wrench is unusable: {exc}")
             return
+        if self.convention != "NED":
+            values = tuple(wrench_from_numbers(values, self.convention))
         if self.time_mode == "realtime":
             self.tau_ext = np.array(values, dtype=np.float64)
             return
