@@ -2,7 +2,7 @@
 
 Why: rclpy's SingleThreadedExecutor rebuilds its wait set and walks every entity in Python for each
 callback; between two processes that gives ~1 900 round trips/s where a plain wait-set loop gives
-~3 500 (measured here, /work/shared/notes/ros_from_pip.md). EventsExecutor.spin is broken in these
+~3 500 (measured on this machine with the PyPI ROS 2 wheels). EventsExecutor.spin is broken in these
 wheels. This executor serves subscriptions, services, timers, guard conditions, clients and
 waitables (QoS event handlers) of its nodes, rebuilding the wait set only when the executor is
 woken because entities were added or removed. Callback groups are ignored (one thread runs
