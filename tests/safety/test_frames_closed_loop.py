@@ -127,3 +127,42 @@ def test_wire_round_trips_between_conventions() -> None:
     qx, qy, qz, qw = odometry_numbers(np.zeros(12), "ENU")[3:7]
     roll, pitch, yaw = quat_to_euler_tuple(qw, qx, qy, qz)
     assert (roll, pitch) == pytest.approx((0.0, 0.0), abs=1e-15) and yaw == pytest.approx(math.pi / 2)
+
+
+def test_enu_codecs_write_what_the_conversion_functions_write() -> None:
+    """The raw CDR fast paths in ENU (OdometryEncoder, WrenchStampedEncoder) against conversions.py's
+    messages, value by value, and the decoder's ENU state; a truncated Odometry is refused."""
+    from rclpy.serialization import deserialize_message, serialize_message
+    from geometry_msgs.msg import WrenchStamped
+    from nav_msgs.msg import Odometry
+
+    from auv_msgs_py.ros_runtime.cdr_codecs import OdometryEncoder, WrenchStampedEncoder, decode_odometry
+
+    cov = np.diag([0.1, 0.2, 0.3, 0.01, 0.02, 0.03])
+    enc = OdometryEncoder("odom", "base_link", cov, 2 * cov, convention="ENU")
+    wenc = WrenchStampedEncoder("base_link", convention="ENU")
+    rng = np.random.default_rng(11)
+    for k in range(200):
+        x = np.concatenate([rng.uniform(-20, 20, 3), rng.uniform(-3, 3, 3) * [1, 0.45, 1], rng.normal(size=6)])
+        raw = enc.encode(x, k * 5_000_000)
+        got = deserialize_message(raw, Odometry)
+        want = conv.state_to_odometry(x, k * 5_000_000, convention="ENU", pose_covariance=cov,
+                                      twist_covariance=2 * cov)
+        for a, b in ((got.pose.pose.position, want.pose.pose.position),
+                     (got.pose.pose.orientation, want.pose.pose.orientation),
+                     (got.twist.twist.linear, want.twist.twist.linear), (got.twist.twist.angular, want.twist.twist.angular)):
+            assert [a.x, a.y, a.z, getattr(a, "w", 0.0)] == [b.x, b.y, b.z, getattr(b, "w", 0.0)]
+        assert np.array_equal(got.pose.covariance, want.pose.covariance)
+        assert np.array_equal(got.twist.covariance, want.twist.covariance)
+        assert (got.header.frame_id, got.child_frame_id) == ("odom", "base_link")
+        sample = decode_odometry(raw)
+        assert np.array_equal(np.array(sample.state_list("ENU")), conv.odometry_to_state(want, "ENU"))
+        tau = rng.normal(size=6)
+        w = deserialize_message(wenc.encode(tau, 0), WrenchStamped)
+        assert conv.wrench_stamped_to_wrench(w, "ENU").tolist() == tau.tolist()
+        assert w.header.frame_id == "base_link"
+    full = serialize_message(conv.state_to_odometry(np.zeros(12), 0))
+    decode_odometry(full)
+    for cut in (len(full) - 1, len(full) - 8 * 36, 60, 12):
+        with pytest.raises(ValueError):
+            decode_odometry(full[:cut])

@@ -10,7 +10,8 @@ callbacks directly), participant (outputs to flush, exit codes, gate and upstrea
 lockstep_gate (publisher/subscription match requirements with a timeout), qos_profiles (rclpy
 profiles of the topic table, keep-all in lockstep), cdr_codecs (pre-built raw messages for the
 per-step topics), sim_clock (use_sim_time without a /clock reader per node), angle_continuity
-(undo the quaternion's angle wrap), wire_state (the Odometry round trip as pure functions, for
+(undo the quaternion's angle wrap), wire_conventions (NED/FRD state <-> Odometry and wrench numbers
+in NED/FRD or ENU/FLU), wire_state (the Odometry round trip as pure functions, for
 in-process runs that must match DDS bit for bit), scenario_params (common parameters, ``scenario_file`` and its
 sections), scenario_timing (step times of ``simulation`` for packages that cannot import auv_sim).
 
