@@ -91,6 +91,9 @@ def test_lifecycle_and_arming_gate_every_command(start_node, peer) -> None:
     assert _arm(peer, True).success
     _running(peer, out, "commands after a second configuration")
     assert node.proc.poll() is None
+    assert node.stop() == 0  # SIGINT while armed and commanding ...
+    peer.spin_for(0.3)
+    assert is_zero(out.newest())  # ... the last command it sent is zero thrust
 
 
 def test_emergency_stop_is_immediate_and_latched(start_node, peer) -> None:

@@ -31,7 +31,8 @@ thruster_topic_pattern, model_name ('auv'), publish_cmd_thrust (true), diagnosti
 
 Services: ~/arm (std_srvs/SetBool: true arms, false disarms and clears a latched emergency stop),
 ~/emergency_stop (std_srvs/Trigger: zero thrust, latched until disarmed and armed again), the
-lifecycle services (~/change_state, ~/get_state, ...). Topic ~/estop (std_msgs/Bool, true = e-stop).
+lifecycle services (~/change_state, ~/get_state, ...). Topic ~/estop (std_msgs/Bool, reliable, true =
+e-stop). In realtime a zero command also goes out at once on disarm, deactivation and process exit.
 
 Authority: nothing is published until the node is configured and active; while active and not
 armed, emergency-stopped, or while the watchdog reports a fault (an input missing, invalid -- wrong
@@ -200,6 +201,9 @@ class ControllerNode(LifecycleNode):
         return self.run.exit_code
 
     def finish(self) -> None:
+        """At exit (node_main): realtime commands zero once more, so the thrusters are not left on the
+        last command; then wait until reliable readers acknowledged everything."""
+        self._zero_now()
         self.run.flush()
 
     def start(self, executor: Any) -> None:
