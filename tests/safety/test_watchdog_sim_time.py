@@ -44,7 +44,8 @@ def test_stale_in_sim_time_not_in_wall_time(start_node, peer) -> None:
     n = out.count()
     peer.spin_for(1.5)  # three times the timeout of wall time
     held = out.since(n)
-    assert len(held) >= 20 and all(not is_zero(f) for f in held)
+    # the held command is republished when nothing went out for 1.5 periods: every 2nd tick, ~15 in 1.5 s
+    assert len(held) >= 10 and all(not is_zero(f) for f in held)
     # 2. simulated time goes on without odometry: zero once t > last stamp + timeout
     last = feed.last_odometry_stamp
     k = len(out.records)

@@ -57,9 +57,9 @@ has its readers; ends by itself (exit 0) after step N or when its inputs' publis
 evaluated at once with the newest reference: zero thrust at once if anything is wrong, else the
 law runs (once per control_period of feedback stamps; stamped like its feedback); a control timer
 (steady clock, control_period) re-evaluates when no message arrives, so stale data is detected
-within one period; the command in force is published again when nothing went out for most of a
-period (an input flood cannot flood the thrusters). Measured angles are continued across the
-quaternion's wrap.
+within one period; zero commands repeat every period, a held law command when nothing went out
+for 1.5 periods (an input flood cannot flood the thrusters). Measured angles are continued across
+the quaternion's wrap.
 Exit codes: 0, 2 (bad file / parameter, or the selected law cannot be built), 3 (readers not
 matched within startup_timeout), 1 (unexpected).
 """
@@ -456,9 +456,9 @@ class ControllerNode(LifecycleNode):
 
         The law runs on new feedback once per control_period of feedback stamps (its command stamped
         like that feedback), or at once when it must restart. Zero thrust goes out at once when the
-        supervisor starts demanding it. Otherwise the command in force (zero, or the held law command,
-        stamped with the node clock) is published again only when nothing went out for most of a
-        period, so a flood of input messages cannot flood the thrusters."""
+        supervisor starts demanding it and then every period. A held law command is published again
+        (stamped with the node clock) only when nothing went out for 1.5 periods (feedback slower than
+        the control rate). So a flood of input messages cannot flood the thrusters."""
         if self.outputs is None:
             return
         safety = self.supervisor.evaluate(now_ns)
@@ -466,9 +466,9 @@ class ControllerNode(LifecycleNode):
         if safety.verdict is Verdict.SILENT:
             self._last_verdict = Verdict.SILENT
             return
-        quiet = time.monotonic() - self._last_publish >= 0.9 * self.settings.control_period_ns * 1e-9
+        silent_for = (time.monotonic() - self._last_publish) / (self.settings.control_period_ns * 1e-9)
         if safety.verdict is Verdict.ZERO:
-            if self._last_verdict is not Verdict.ZERO or quiet:
+            if self._last_verdict is not Verdict.ZERO or silent_for >= 0.9:
                 self._published(self.outputs.publish_zero(now_ns))
             self._last_verdict = Verdict.ZERO
             return
@@ -479,7 +479,7 @@ class ControllerNode(LifecycleNode):
         restart = safety.reset_law or self.held is None or self.decisions.pending_switch is not None
         due = not from_timer and not (0 <= stamp_ns - self._last_compute_ns < period - period // 100)
         if not (restart or due):
-            if quiet:
+            if silent_for >= 1.5:  # feedback slower than the control rate: keep the command flowing
                 assert self.held is not None
                 self._published(self.outputs.publish_law(self.held.output, self.held.law, now_ns))
             return
