@@ -150,8 +150,7 @@ def test_enu_codecs_write_what_the_conversion_functions_write() -> None:
                                       twist_covariance=2 * cov)
         for a, b in ((got.pose.pose.position, want.pose.pose.position),
                      (got.pose.pose.orientation, want.pose.pose.orientation),
-                     (got.twist.twist.linear, want.twist.twist.linear),
-                     (got.twist.twist.angular, want.twist.twist.angular)):
+                     (got.twist.twist.linear, want.twist.twist.linear), (got.twist.twist.angular, want.twist.twist.angular)):
             assert [a.x, a.y, a.z, getattr(a, "w", 0.0)] == [b.x, b.y, b.z, getattr(b, "w", 0.0)]
         assert np.array_equal(got.pose.covariance, want.pose.covariance)
         assert np.array_equal(got.twist.covariance, want.twist.covariance)

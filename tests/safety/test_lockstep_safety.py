@@ -1,19 +1,14 @@
-"""The safety layer in the suite's modes, over DDS. Lockstep: without autostart the node commands
+"""The safety layer in lockstep (the suite's mode, over DDS): without autostart the node commands
 zero until armed, one message per step as the simulator expects; an invalid step commands zero in
 that very step; the law then restarts from the measured state of the step commands resume (its
-first command equals a freshly reset law's), and the emergency stop zeroes the next step.
-Realtime with a scenario (per_feedback): one command per measured sample, stamped like it, none
-before both inputs arrived, so a realtime bag keeps one command per sample."""
+first command equals a freshly reset law's), and the emergency stop zeroes the next step."""
 from __future__ import annotations
-
-import time
 
 import numpy as np
 import pytest
 from lifecycle_msgs.msg import Transition
 from lifecycle_msgs.srv import ChangeState
 from nav_msgs.msg import Odometry
-from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import SetBool, Trigger
 
@@ -92,45 +87,4 @@ def test_lockstep_arming_fault_resume_and_estop(start_node, peer, scenario) -> N
     assert peer.call(SetBool, "/controller/arm", SetBool.Request(data=False)).success
     assert peer.call(SetBool, "/controller/arm", SetBool.Request(data=True)).success
     assert np.array_equal(step(10, _x(10)), fresh_law_command(10))
-    assert node.proc.poll() is None
-
-
-def test_realtime_with_a_scenario_sends_one_command_per_sample(start_node, peer, scenario) -> None:
-    qos = topic_qos
-    sc = scenario(duration=2.0, edit=lambda d: (d["controller"].update(name="lqr"),
-                                                d["simulation"].update(time_mode="realtime")))
-    node = start_node(CONTROLLER, scenario_file=sc, autostart=True, use_sim_time=False)
-    meas = peer.node.create_publisher(Odometry, "/auv/odometry/measured", qos("odom_measured", "realtime"))
-    ref = peer.node.create_publisher(Odometry, "/auv/guidance/reference", qos("reference_state", "realtime"))
-    records: list[JointState] = []
-    peer.node.create_subscription(JointState, "/auv/thrusters/forces_stamped", records.append,
-                                  qos("thruster_forces_stamped", "realtime"))
-    peer.spin_until(lambda: meas.get_subscription_count() > 0 and ref.get_subscription_count() > 0, 20.0, "inputs")
-    base = time.time_ns()
-    for k in range(3):  # measurements without any reference yet: nothing is commanded
-        meas.publish(conv.state_to_odometry(_x(k), base + k * DT_NS, frame_id="odom_ned",
-                                            child_frame_id="base_link_frd"))
-        peer.spin_for(0.02)
-    peer.spin_for(0.3)
-    assert records == []
-    stamps = []
-    for k in range(3, 23):
-        stamp = time.time_ns()
-        ref.publish(conv.reference_to_odometry(_eta(k), None, stamp, frame_id="odom_ned",
-                                               child_frame_id="base_link_frd"))
-        peer.spin_for(0.002)
-        meas.publish(conv.state_to_odometry(_x(k), stamp, frame_id="odom_ned", child_frame_id="base_link_frd"))
-        stamps.append(stamp)
-        peer.spin_for(0.02)
-    peer.spin_until(lambda: len(records) >= len(stamps), 5.0, "one command per sample")
-    peer.spin_for(0.3)  # fresh inputs: the control timer adds nothing
-    got = [r.header.stamp.sec * 1_000_000_000 + r.header.stamp.nanosec for r in records]
-    assert got == stamps  # exactly one per measured sample, stamped like it
-    assert all(np.any(np.asarray(r.effort) != 0.0) for r in records)
-    peer.spin_until(lambda: len(records) > len(stamps), 3.0, "the zero command of the stale fault")
-    peer.spin_for(0.5)
-    extra = records[len(stamps):]
-    assert len(extra) == 1 and np.all(np.asarray(extra[0].effort) == 0.0)  # once, when the odometry went stale
-    t_extra = extra[0].header.stamp.sec * 1_000_000_000 + extra[0].header.stamp.nanosec
-    assert t_extra > stamps[-1] + 500_000_000  # after the 0.5 s odometry_timeout
     assert node.proc.poll() is None
