@@ -17,7 +17,6 @@ controller:
     time_mode: realtime
     use_sim_time: false
     control_period: 0.05               # s, control timer (20 Hz)
-    realtime_commands: paced           # zero / held commands keep flowing at the control rate
     # --- frames: ENU/FLU is the ROS default (REP-103/105); NED/FRD frame ids end in _ned / _frd
     frame_convention: ENU
     world_frame_id: odom               # header.frame_id the odometry and reference must carry

@@ -25,16 +25,14 @@ Safety: autostart (false; true = configure, activate and arm at start: suite run
 odometry_timeout (0.5 s), reference_timeout (1.0 s, 0 = never stale), max_position (1e4 m),
 max_linear_velocity (20 m/s), max_angular_velocity (20 rad/s), quaternion_norm_tolerance (1e-3),
 future_tolerance (0.1 s), estop_topic ('~/estop', std_msgs/Bool), input_qos ('' | reliable).
-Outputs: wrench_output ('' = demand in lockstep, achieved in realtime), realtime_commands ('' |
-per_feedback | paced, see Realtime below), thruster_names,
+Outputs: wrench_output ('' = demand in lockstep, achieved in realtime), thruster_names,
 thruster_topic_pattern, model_name ('auv'), publish_cmd_thrust (true), diagnostics_period (s; -1 =
 1 s, none in lockstep autostart runs so suite bags stay as they were), hardware_id.
 
 Services: ~/arm (std_srvs/SetBool: true arms, false disarms and clears a latched emergency stop),
 ~/emergency_stop (std_srvs/Trigger: zero thrust, latched until disarmed and armed again), the
 lifecycle services (~/change_state, ~/get_state, ...). Topic ~/estop (std_msgs/Bool, reliable, true =
-e-stop). In realtime a zero command also goes out at once on an e-stop, disarm and deactivation (and,
-paced, at process exit).
+e-stop). In realtime a zero command also goes out at once on disarm, deactivation and process exit.
 
 Authority: nothing is published until the node is configured and active; while active and not
 armed, emergency-stopped, or while the watchdog reports a fault (an input missing, invalid -- wrong
@@ -59,11 +57,9 @@ has its readers; ends by itself (exit 0) after step N or when its inputs' publis
 evaluated at once with the newest reference: zero thrust at once if anything is wrong, else the
 law runs (once per control_period of feedback stamps; stamped like its feedback); a control timer
 (steady clock, control_period) re-evaluates when no message arrives, so stale data is detected
-within one period. realtime_commands ('' = per_feedback with a scenario, paced without):
-per_feedback publishes exactly one command per feedback message (stamped like it; nothing before
-both inputs arrived), as suite bags need; paced (vehicles) repeats zero commands every period and a
-held law command when nothing went out for 1.5 periods, and an input flood cannot flood the
-thrusters. Measured angles are continued across the quaternion's wrap.
+within one period; zero commands repeat every period, a held law command when nothing went out
+for 1.5 periods (an input flood cannot flood the thrusters). Measured angles are continued across
+the quaternion's wrap.
 Exit codes: 0, 2 (bad file / parameter, or the selected law cannot be built), 3 (readers not
 matched within startup_timeout), 1 (unexpected).
 """
@@ -91,7 +87,7 @@ from auv_sim.vehicle import Vehicle
 
 from ..controller_factory import CONTROLLER_NAMES, make_controller
 from ..safety.diagnostics_report import report
-from ..safety.input_validation import MALFORMED, MISSING, OFF_GRID, InputProblem, input_problem
+from ..safety.input_validation import MALFORMED, OFF_GRID, InputProblem, input_problem
 from ..safety.supervisor import SafetySupervisor, Verdict
 from ..safety.watchdog import Watchdog
 from .command_outputs import CommandOutputs
@@ -205,10 +201,9 @@ class ControllerNode(LifecycleNode):
         return self.run.exit_code
 
     def finish(self) -> None:
-        """At exit (node_main): paced realtime commands zero once more, so the thrusters are not left on
-        the last command (per_feedback keeps one command per sample); then wait for the acknowledgements."""
-        if self.settings.realtime_commands == "paced":
-            self._zero_now()
+        """At exit (node_main): realtime commands zero once more, so the thrusters are not left on the
+        last command; then wait until reliable readers acknowledged everything."""
+        self._zero_now()
         self.run.flush()
 
     def start(self, executor: Any) -> None:
@@ -448,7 +443,7 @@ class ControllerNode(LifecycleNode):
                 x = np.array(self.continuity.apply(self._state(sample)), dtype=np.float64)
                 self._feedback = (sample.stamp_ns, x)
         if kind == self.feedback_kind:
-            self._realtime_step(now_ns, from_timer=False, event_stamp_ns=sample.stamp_ns)
+            self._realtime_step(now_ns, from_timer=False)
 
     def _tick(self) -> None:
         """Control timer (steady clock, control_period): re-evaluates without a message, so stale data
@@ -456,36 +451,25 @@ class ControllerNode(LifecycleNode):
         if self.outputs is not None:
             self._realtime_step(self.get_clock().now().nanoseconds, from_timer=True)
 
-    def _realtime_step(self, now_ns: int, from_timer: bool, event_stamp_ns: int | None = None) -> None:
-        """One realtime evaluation: a feedback message arrived (valid or not; ``event_stamp_ns`` its stamp
-        if it decoded), or the control timer fired. Two command policies (``realtime_commands``):
+    def _realtime_step(self, now_ns: int, from_timer: bool) -> None:
+        """One realtime evaluation: a feedback message arrived (valid or not), or the control timer fired.
 
-        paced (drop-in): the law runs on new feedback once per control_period of feedback stamps (its
-        command stamped like that feedback), or at once when it must restart; zero thrust goes out at
-        once when the supervisor starts demanding it and then every period; a held law command is
-        published again (stamped with the node clock) only when nothing went out for 1.5 periods
-        (feedback slower than the control rate). An input flood cannot flood the thrusters.
-        per_feedback (suite realtime runs): exactly one command per feedback message, stamped with its
-        stamp (zero, held or the law's), nothing before both inputs were ever received, so the bag has
-        one command per sample; the timer only adds a zero command when it detects a fault (stale)."""
+        The law runs on new feedback once per control_period of feedback stamps (its command stamped
+        like that feedback), or at once when it must restart. Zero thrust goes out at once when the
+        supervisor starts demanding it and then every period. A held law command is published again
+        (stamped with the node clock) only when nothing went out for 1.5 periods (feedback slower than
+        the control rate). So a flood of input messages cannot flood the thrusters."""
         if self.outputs is None:
             return
-        paced = self.settings.realtime_commands == "paced"
-        safety = self.supervisor.evaluate(now_ns, commit=paced or not from_timer)
+        safety = self.supervisor.evaluate(now_ns)
         self._publish_diagnostics_on_change()
         if safety.verdict is Verdict.SILENT:
             self._last_verdict = Verdict.SILENT
             return
         silent_for = (time.monotonic() - self._last_publish) / (self.settings.control_period_ns * 1e-9)
         if safety.verdict is Verdict.ZERO:
-            if paced:
-                if self._last_verdict is not Verdict.ZERO or silent_for >= 0.9:
-                    self._published(self.outputs.publish_zero(now_ns))
-            elif self.supervisor.status.fault_code != MISSING:
-                if not from_timer:
-                    self._published(self.outputs.publish_zero(now_ns if event_stamp_ns is None else event_stamp_ns))
-                elif self._last_verdict is not Verdict.ZERO:
-                    self._published(self.outputs.publish_zero(now_ns))
+            if self._last_verdict is not Verdict.ZERO or silent_for >= 0.9:
+                self._published(self.outputs.publish_zero(now_ns))
             self._last_verdict = Verdict.ZERO
             return
         self._last_verdict = Verdict.RUN
@@ -494,13 +478,9 @@ class ControllerNode(LifecycleNode):
         period = self.settings.control_period_ns
         restart = safety.reset_law or self.held is None or self.decisions.pending_switch is not None
         due = not from_timer and not (0 <= stamp_ns - self._last_compute_ns < period - period // 100)
-        if not paced and from_timer:
-            return  # per_feedback: commands only with feedback (a pending restart waits for it)
         if not (restart or due):
-            assert self.held is not None
-            if not paced:
-                self._published(self.outputs.publish_law(self.held.output, self.held.law, stamp_ns))
-            elif silent_for >= 1.5:  # feedback slower than the control rate: keep the command flowing
+            if silent_for >= 1.5:  # feedback slower than the control rate: keep the command flowing
+                assert self.held is not None
                 self._published(self.outputs.publish_law(self.held.output, self.held.law, now_ns))
             return
         self._last_compute_ns = stamp_ns

@@ -40,7 +40,6 @@ NS_PER_S = 1_000_000_000
 #: Control period without a scenario (s).
 DEFAULT_CONTROL_PERIOD_S = 0.05
 INPUT_QOS_CHOICES: tuple[str, ...] = ("", "reliable")
-REALTIME_COMMANDS: tuple[str, ...] = ("per_feedback", "paced")
 
 
 @dataclass(frozen=True)
@@ -69,7 +68,6 @@ class ControllerSettings:
     estop_topic: str
     input_qos: str
     unwrap_reference: bool
-    realtime_commands: str
     thruster_topic_names: tuple[str, ...]
     cmd_topics: tuple[str, ...]
     publish_cmd_thrust: bool
@@ -187,11 +185,6 @@ def read_settings(node: Any) -> ControllerSettings:
         raise ConfigError("input_qos", f"must be one of {list(INPUT_QOS_CHOICES)}, got {input_qos!r}")
     unwrap = declare_typed(node, "unwrap_reference", False, "take the reference's angles nearest to the measured "
                                                             "ones", True)
-    commands = declare_typed(node, "realtime_commands", "", "per_feedback | paced ('' = per_feedback with a "
-                                                            "scenario, paced without)", True) or \
-        ("per_feedback" if scenario is not None else "paced")
-    if commands not in REALTIME_COMMANDS:
-        raise ConfigError("realtime_commands", f"must be one of {list(REALTIME_COMMANDS)} or '', got {commands!r}")
 
     names = tuple(t.name for t in vehicle.thrusters)
     topic_names = declare_typed(node, "thruster_names", list(names), "names in the per-thruster topics", True)
@@ -216,5 +209,5 @@ def read_settings(node: Any) -> ControllerSettings:
         frames=frames, limits=limits, odometry_timeout_ns=int(round(odom_timeout * NS_PER_S)),
         reference_timeout_ns=int(round(ref_timeout * NS_PER_S)) if ref_timeout > 0 else None,
         wrench_output=wrench_output, diagnostics_period=diag, hardware_id=hardware_id or vehicle.name,
-        estop_topic=estop_topic, input_qos=input_qos, unwrap_reference=unwrap, realtime_commands=commands,
+        estop_topic=estop_topic, input_qos=input_qos, unwrap_reference=unwrap,
         thruster_topic_names=tuple(topic_names), cmd_topics=cmd_topics, publish_cmd_thrust=publish_cmd)

@@ -93,9 +93,7 @@ class SafetySupervisor:
         return message
 
     # ------------------------------------------------------------------ evaluation
-    def evaluate(self, now_ns: int | None, commit: bool = True) -> SafetyDecision:
-        """The decision at ``now_ns``; ``commit=False`` reports a pending law restart without consuming it
-        (for a caller that will not run the law now: the next committed RUN still restarts it)."""
+    def evaluate(self, now_ns: int | None) -> SafetyDecision:
         state = self.arming.state
         if state is AuthorityState.INACTIVE:
             self._set(SafetyStatus("inactive"))
@@ -117,9 +115,6 @@ class SafetySupervisor:
             self._set(SafetyStatus("fault", kind, problem.code, f"{kind}: {problem.text}"))
             return SafetyDecision(Verdict.ZERO, reason=f"{kind}: {problem.text}")
         reset = self.need_reset
-        if not commit:
-            self._set(SafetyStatus("running"))
-            return SafetyDecision(Verdict.RUN, reset_law=reset)
         self.need_reset = False
         self._running = True
         self._set(SafetyStatus("running"))
