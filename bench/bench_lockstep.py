@@ -283,42 +283,107 @@ def listen_clock(seconds: float) -> None:
     rclpy.shutdown()
 
 
-def graph_realtime(scenario: str, controller: str, duration: float, work: Path) -> dict[str, Any]:
-    """Realtime run with a bench subscriber on the controller's command topic."""
+def graph_realtime(scenario: str, controller: str, duration: float, work: Path, load: int = 0) -> dict[str, Any]:
+    """Realtime run with a bench subscriber on the controller's command topic, a wake-up probe (the
+    machine's floor, measured meanwhile) and ``load`` busy-loop processes at normal priority."""
     sc = resolve_scenario(scenario, controller, duration, work, realtime=True)
-    out = work / "realtime"
+    out = work / f"realtime_load{load}"
     domain = random.randint(1, 101)
     listener = subprocess.Popen([sys.executable, __file__, "--listen-commands", str(duration + 60)],
                                 env=child_env(domain), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    hogs = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(load)]
+    probe = subprocess.Popen([sys.executable, __file__, "--wake-probe", str(duration + 8)], stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True)
     time.sleep(1.0)
-    proc = launch(sc, controller, duration, out, domain, timeout=int(60 + duration * 3))
     try:
-        lout, lerr = listener.communicate(timeout=30)
-    except subprocess.TimeoutExpired:
-        listener.kill()
-        lout, lerr = listener.communicate()
-    if proc.returncode != 0:
+        proc = launch(sc, controller, duration, out, domain, timeout=int(60 + duration * 3))
+        try:
+            lout, lerr = listener.communicate(timeout=30)
+        except subprocess.TimeoutExpired:
+            listener.kill()
+            lout, lerr = listener.communicate()
+        probe.terminate()
+        pout, _ = probe.communicate(timeout=10)
+    finally:
+        for p in hogs + [probe, listener]:
+            if p.poll() is None:
+                p.kill()
+                p.wait()
+    # A realtime bag need not have one command per sample (best-effort odometry, keep-alive commands),
+    # so its metrics step may fail; the jitter only needs the nodes to have run to the end.
+    metrics_only = proc.returncode == 1 and ("computing metrics from the bag failed" in proc.stderr
+                                             or "the bag is incomplete" in proc.stderr)
+    if proc.returncode != 0 and not metrics_only:
         raise RuntimeError(f"launch_suite.sh (realtime) failed ({proc.returncode}):\n{proc.stderr[-3000:]}")
     lines = [ln for ln in lout.splitlines() if ln.startswith("{")]
     if not lines:
         raise RuntimeError(f"command listener got nothing: {lerr[-2000:]}")
     data = json.loads(lines[-1])
-    stamps = np.array(data["stamp_ns"], dtype=np.int64)
-    source = np.array(data["source_ns"], dtype=np.int64)
-    order = np.argsort(stamps)
+    result = command_timing(np.array(data["stamp_ns"], dtype=np.int64), np.array(data["source_ns"], dtype=np.int64))
+    plines = [ln for ln in pout.splitlines() if ln.startswith("{")]
+    result["probe"] = json.loads(plines[-1]) if plines else None
+    sim_log = out / "logs" / "simulator.log"
+    result["simulator_log"] = sim_log.read_text().strip().splitlines()[-1] if sim_log.exists() else ""
+    result["expected"] = int(round(duration / 0.005)) + 1
+    result["metrics_failed"] = metrics_only
+    return result
+
+
+def command_timing(stamps: np.ndarray, source: np.ndarray) -> dict[str, Any]:
+    """Control-period jitter and drift of commands given their stamps t and publish times w (ns).
+
+    Commands that share a stamp count once, by the first one published (the answer to that sample):
+    the controller's keep-alive commands (zero while a fault lasts, a held command after 1.5 silent
+    periods) are stamped with its node clock, the newest /clock, so they repeat the stamp of the
+    sample answered before them. The first stamp is left out: before the run every keep-alive zero
+    carries it. The number of repeated stamps is reported."""
+    order = np.lexsort((source, stamps))
     stamps, source = stamps[order], source[order]
+    first = np.insert(stamps[1:] != stamps[:-1], 0, True)
+    extra = int(stamps.size - np.count_nonzero(first))
+    stamps, source = stamps[first][1:], source[first][1:]
     rel = (source - source[0]) - (stamps - stamps[0])
     rel = rel - np.median(rel)
     period_err = np.abs(np.diff(source) - np.diff(stamps))
     return {
         "commands": int(stamps.size),
+        "repeated_stamps": extra,
         "jitter_ms_p50": float(np.percentile(np.abs(rel), 50) * 1e-6),
         "jitter_ms_p99": float(np.percentile(np.abs(rel), 99) * 1e-6),
         "period_error_ms_p50": float(np.percentile(period_err, 50) * 1e-6),
         "period_error_ms_p99": float(np.percentile(period_err, 99) * 1e-6),
+        "period_error_over_2ms_pct": float(np.mean(period_err > 2_000_000) * 100),
         "control_period_ms": float(np.median(np.diff(stamps)) * 1e-6),
-        "expected": int(round(duration / 0.005)) + 1,
     }
+
+
+def wake_probe(seconds: float, period_ns: int = 5_000_000) -> None:
+    """The machine's floor: lateness of a SCHED_FIFO (priority 10, if allowed) sleeper with deadlines
+    every 5 ms, the chain's best case for one wake-up; prints its p50 / p99 until terminated."""
+    import signal
+
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(10))
+        fifo = True
+    except (OSError, AttributeError):
+        fifo = False
+    late: list[int] = []
+    stop = {"now": False}
+    signal.signal(signal.SIGTERM, lambda *_: stop.update(now=True))
+    t0 = time.monotonic_ns() + period_ns
+    end = t0 + int(seconds * 1e9)
+    k = 0
+    while not stop["now"] and time.monotonic_ns() < end:
+        deadline = t0 + k * period_ns
+        now = time.monotonic_ns()
+        if deadline > now:
+            time.sleep((deadline - now) * 1e-9)
+        late.append(time.monotonic_ns() - deadline)
+        k = max(k + 1, (time.monotonic_ns() - t0) // period_ns + 1)  # skip what was missed
+    a = np.array(late, dtype=np.float64) * 1e-6
+    print(json.dumps({"fifo": fifo, "wakeups": int(a.size), "late_ms_p50": float(np.percentile(a, 50)),
+                      "late_ms_p99": float(np.percentile(a, 99)), "over_2ms_pct": float(np.mean(a > 2.0) * 100)}),
+          flush=True)
 
 
 def listen_commands(seconds: float) -> None:
@@ -364,6 +429,8 @@ def main() -> int:
     p.add_argument("--ring-seconds", type=float, default=5.0)
     p.add_argument("--duration", type=float, default=25.0, help="simulated seconds of the lockstep run")
     p.add_argument("--realtime-duration", type=float, default=10.0)
+    p.add_argument("--realtime-load", type=int, default=0,
+                   help="also run the realtime graph with this many busy-loop processes (normal priority)")
     p.add_argument("--scenario", default="paper_ideal")
     p.add_argument("--controller", default="mrafc", choices=("lqr", "mrac", "mrafc"))
     p.add_argument("--skip-graph", action="store_true")
@@ -371,9 +438,13 @@ def main() -> int:
     p.add_argument("--ring-member", type=int, default=None, help=argparse.SUPPRESS)
     p.add_argument("--listen-commands", type=float, default=None, help=argparse.SUPPRESS)
     p.add_argument("--listen-clock", type=float, default=None, help=argparse.SUPPRESS)
+    p.add_argument("--wake-probe", type=float, default=None, help=argparse.SUPPRESS)
     args = p.parse_args()
     if args.listen_clock is not None:
         listen_clock(args.listen_clock)
+        return 0
+    if args.wake_probe is not None:
+        wake_probe(args.wake_probe)
         return 0
     if args.ring_member is not None:
         ring_member(args.ring_member, args.ring_seconds, warmup=1.0)
@@ -405,15 +476,28 @@ def main() -> int:
                   f"   real-time factor {o['realtime_factor']:.1f}x")
             print(f"  the recorder costs {100 * (1 - g['steps_per_s'] / o['steps_per_s']):.0f}% of the lockstep speed here")
         if not args.skip_realtime:
-            r = graph_realtime(args.scenario, args.controller, args.realtime_duration, work)
-            print(f"realtime mode ({args.realtime_duration:g} s, control period {r['control_period_ms']:.1f} ms, "
-                  f"{r['commands']} commands):")
-            print(f"  control-period jitter |dw - dt| between consecutive commands: p50 {r['period_error_ms_p50']:.3f} ms"
-                  f"  p99 {r['period_error_ms_p99']:.3f} ms   (target p99 <= 2 ms)"
-                  f"{'' if r['period_error_ms_p99'] <= 2.0 else '  ABOVE TARGET'}")
-            print(f"  drift of command publish time vs its stamp (median removed): p50 {r['jitter_ms_p50']:.3f} ms"
-                  f"  p99 {r['jitter_ms_p99']:.3f} ms")
-            print(f"  commands received: {r['commands']} of {r['expected']} samples")
+            for load in sorted({0, args.realtime_load}):
+                r = graph_realtime(args.scenario, args.controller, args.realtime_duration, work, load)
+                print(f"realtime mode ({args.realtime_duration:g} s, control period {r['control_period_ms']:.1f} ms, "
+                      f"{r['commands']} commands"
+                      + (f", {load} busy-loop process(es) running" if load else "") + "):")
+                print(f"  control-period jitter |dw - dt| between consecutive commands: p50 "
+                      f"{r['period_error_ms_p50']:.3f} ms  p99 {r['period_error_ms_p99']:.3f} ms   (target p99 <= 2 ms)"
+                      f"{'' if r['period_error_ms_p99'] <= 2.0 else '  ABOVE TARGET'};  "
+                      f"{r['period_error_over_2ms_pct']:.1f}% above 2 ms")
+                print(f"  drift of command publish time vs its stamp (median removed): p50 {r['jitter_ms_p50']:.3f} ms"
+                      f"  p99 {r['jitter_ms_p99']:.3f} ms")
+                pr = r["probe"]
+                if pr:
+                    print(f"  floor meanwhile: a {'SCHED_FIFO' if pr['fifo'] else 'normal-priority'} 5 ms sleeper "
+                          f"wakes late by p50 {pr['late_ms_p50']:.3f} ms  p99 {pr['late_ms_p99']:.3f} ms "
+                          f"({pr['over_2ms_pct']:.1f}% above 2 ms)")
+                print(f"  commands received: {r['commands']} distinct stamps of {r['expected']} samples "
+                      f"(+{r['repeated_stamps']} keep-alive commands repeating a stamp)"
+                      + ("; the suite's bag metrics step failed on this realtime bag (not part of this measure)"
+                         if r["metrics_failed"] else ""))
+                if r["simulator_log"]:
+                    print(f"  simulator: {r['simulator_log'].split(']: ', 1)[-1]}")
     return status
 
 

@@ -18,7 +18,11 @@ from that step's measured state), reference_heading / reference_velocity ('' | a
 '' | zero | feedforward for every law), unwrap_reference (false).
 Timing: time_mode ('' = the scenario's; realtime without a scenario), control_period (s; 0 = the
 scenario's, 0.05 without one), use_sim_time (default true with a scenario, false without), plus
-topic_prefix ('/auv'), wait_for_recorder, startup_timeout, step_timeout.
+topic_prefix ('/auv'), wait_for_recorder, startup_timeout, step_timeout; realtime_priority (int, -1)
+and realtime_gc (bool, true), declared by auv_msgs_py.ros_runtime.realtime_scheduling: in realtime,
+from activation on, SCHED_FIFO priority of the process (-1 = 10, 0 = normal; if the OS refuses, a
+warning and normal priority) and the garbage collector run right after each command instead of
+in the middle of a step.
 Frames: frame_convention (NED | ENU, default NED), world_frame_id / body_frame_id ('' = odom_ned /
 base_link_frd or odom / base_link). Inputs must carry exactly these ids; others are rejected.
 Safety: autostart (false; true = configure, activate and arm at start: suite runs),
@@ -80,6 +84,7 @@ from auv_msgs_py.ros_runtime.lockstep_gate import PublisherReaders
 from auv_msgs_py.ros_runtime.node_main import EXIT_CONFIG_ERROR, EXIT_OK, NodeExit, run_node
 from auv_msgs_py.ros_runtime.participant import Participant
 from auv_msgs_py.ros_runtime.qos_profiles import topic_qos
+from auv_msgs_py.ros_runtime.realtime_scheduling import RealtimeLoop, declare_realtime_settings, node_logger
 from auv_msgs_py.ros_runtime.sim_clock import StepClock
 from auv_msgs_py.ros_runtime.wire_conventions import state_from_odometry_values
 from auv_msgs_py.topics import topic_name
@@ -122,6 +127,8 @@ class ControllerNode(LifecycleNode):
     def _setup(self) -> None:
         self.run = Participant(self)
         self.settings = s = read_settings(self)
+        self.realtime = declare_realtime_settings(self)
+        self._loop: RealtimeLoop | None = None
         self.common = s.common
         self.run.patience = s.common.step_timeout
         self.time_mode = s.time_mode
@@ -204,6 +211,8 @@ class ControllerNode(LifecycleNode):
         """At exit (node_main): realtime commands zero once more, so the thrusters are not left on the
         last command; then wait until reliable readers acknowledged everything."""
         self._zero_now()
+        if self._loop is not None:
+            self._loop.stop()
         self.run.flush()
 
     def start(self, executor: Any) -> None:
@@ -363,6 +372,8 @@ class ControllerNode(LifecycleNode):
         if self.authors_mode:
             self.inputs.append(self.run.input(Odometry, topic_name("odom_true", prefix), self._on_true,
                                               self._input_qos("odom_true"), upstream=True))
+        if not self.lockstep and self._loop is None:
+            self._loop = self.realtime.start(self.time_mode, node_logger(self))
 
     def _destroy_io(self) -> None:
         for sub in self.inputs:
@@ -444,12 +455,16 @@ class ControllerNode(LifecycleNode):
                 self._feedback = (sample.stamp_ns, x)
         if kind == self.feedback_kind:
             self._realtime_step(now_ns, from_timer=False)
+        if self._loop is not None:
+            self._loop.after_step()
 
     def _tick(self) -> None:
         """Control timer (steady clock, control_period): re-evaluates without a message, so stale data
         is detected within one period; keeps the commands flowing (zero, or the held law command)."""
         if self.outputs is not None:
             self._realtime_step(self.get_clock().now().nanoseconds, from_timer=True)
+            if self._loop is not None:
+                self._loop.after_step()
 
     def _realtime_step(self, now_ns: int, from_timer: bool) -> None:
         """One realtime evaluation: a feedback message arrived (valid or not), or the control timer fired.

@@ -14,6 +14,9 @@ Parameters: scenario_file (required), topic_prefix ('/auv'), wait_for_recorder (
 startup_timeout (30.0 s), step_timeout (unused here), time_mode ('' = the scenario's),
 frame_convention (NED | ENU, default NED): the convention of both odometry topics (REP-103 frames
 odom_ned + base_link_frd or odom + base_link); the noise is applied to the NED/FRD state.
+realtime_priority (int, -1), realtime_gc (bool, true): realtime only, SCHED_FIFO priority of the
+process (-1 = 10, 0 = normal; a refusal by the OS is a warning) and the garbage collector run right
+after each forwarded sample (auv_msgs_py.ros_runtime.realtime_scheduling).
 
 Topics: subscribes <prefix>/odometry/true; publishes <prefix>/odometry/measured (nav_msgs/Odometry,
 same stamp t_k and frames; pose/twist covariance = the model's covariance(): diagonal std^2 for
@@ -43,6 +46,7 @@ from auv_msgs_py.ros_runtime.lockstep_gate import PublisherReaders
 from auv_msgs_py.ros_runtime.node_main import EXIT_OK, run_node
 from auv_msgs_py.ros_runtime.participant import Participant
 from auv_msgs_py.ros_runtime.qos_profiles import topic_qos
+from auv_msgs_py.ros_runtime.realtime_scheduling import RealtimeLoop, declare_realtime_settings, node_logger
 from auv_msgs_py.ros_runtime.scenario_params import declare_common, declare_frame_convention, declare_typed
 from auv_msgs_py.ros_runtime.sim_clock import StepClock, default_use_sim_time
 from auv_msgs_py.topics import topic_name
@@ -80,6 +84,8 @@ class NoiseNode:
         if mode not in ("lockstep", "realtime"):
             raise ConfigError("time_mode", f"must be 'lockstep', 'realtime' or '', got {mode!r}")
         self.time_mode = mode
+        self.realtime = declare_realtime_settings(node)
+        self._loop: RealtimeLoop | None = None
         self.noise = scenario.noise_model()
         self.noise_mode = scenario.noise.mode
         pose_cov, twist_cov = self.noise.covariance() if self.noise is not None else (np.zeros((6, 6)), np.zeros((6, 6)))
@@ -105,6 +111,8 @@ class NoiseNode:
         return self.run.exit_code
 
     def finish(self) -> None:
+        if self._loop is not None:
+            self._loop.stop()
         self.run.flush()
 
     def start(self, executor: Any) -> None:
@@ -119,6 +127,7 @@ class NoiseNode:
 
         self.sub = self.run.input(Odometry, topic_name("odom_true", self.common.topic_prefix), self._on_true,
                                   topic_qos("odom_true", self.time_mode), upstream=True)
+        self._loop = self.realtime.start(self.time_mode, node_logger(self.node))
 
     def _on_true(self, raw: bytes) -> None:
         try:
@@ -138,6 +147,8 @@ class NoiseNode:
             self.pub.publish(raw)
             if k == self.n_steps:
                 self.run.stop(EXIT_OK, f"published the last sample (k = {k}); exiting")
+            if self._loop is not None:
+                self._loop.after_step()
             return
         x_true = np.array(self.continuity.apply(sample.state_list(self.convention)), dtype=np.float64)
         x_pub = published_measurement(self.noise, k, x_true, self.noise_mode, self._last)
@@ -146,6 +157,8 @@ class NoiseNode:
         self.pub.publish(self.encoder.encode(x_pub, sample.stamp_ns))
         if k == self.n_steps:
             self.run.stop(EXIT_OK, f"published the last sample (k = {k}); exiting")
+        if self._loop is not None:
+            self._loop.after_step()
 
 
 def main(argv: Sequence[str] | None = None) -> int:

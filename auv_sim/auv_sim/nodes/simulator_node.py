@@ -21,6 +21,9 @@ Parameters (common ones: auv_msgs_py.ros_runtime.scenario_params):
   wait_every_step (bool, false): lockstep, control_period > dt: also wait for the controller's
       (held) command on non-control steps (slower; keeps header-less command messages inside
       their step for a recorder that stamps them by /clock)
+  realtime_priority (int, -1), realtime_gc (bool, true): realtime only, SCHED_FIFO priority of the
+      process (-1 = 10, 0 = normal; a refusal by the OS is a warning) and the garbage collector run
+      right after each tick (auv_msgs_py.ros_runtime.realtime_scheduling)
 
 Topics: publishes /clock (rosgraph_msgs/Clock, t_k = k dt_ns) and <prefix>/odometry/true
 (nav_msgs/Odometry, odom_ned -> base_link_frd, pose in the world frame, twist in the body frame);
@@ -38,8 +41,13 @@ Lockstep protocol (step semantics of docs/dev/scenario_contract.md):
      publishes exactly one per step, held values between its evaluations); otherwise hold the last
      command; then x_{k+1} = Plant.step(x_k, f_k, dt, tau_ext(t_k));
   3. after the sample and the inputs of step N: flush (wait until readers acknowledged), exit 0.
-Realtime: a wall timer of period dt / realtime_factor publishes /clock t_k, x_k, then integrates
-with the newest command and wrench received (zero before the first); exits after step N.
+Realtime: tick k is due at t0 + k * dt / realtime_factor on the steady clock (absolute deadlines:
+a late tick delays nothing after it); each tick publishes /clock t_k, x_k, then integrates with the
+newest command and wrench received (zero before the first). A tick more than a period late (a
+stall) publishes only the newest due sample: the plant integrates through the others with the
+held command, so simulated time stays locked to the wall clock (rcl's timer would skip the missed
+periods and let simulated time fall behind for good). Exits after publishing step N; the log line
+counts the overruns, the samples integrated through and the largest lateness.
 
 Exit codes: 0 run complete (or SIGINT/SIGTERM); 2 bad scenario file or parameter (one line naming
 the field); 3 peers not matched within startup_timeout or a step's inputs missing for step_timeout;
@@ -71,6 +79,12 @@ from auv_msgs_py.ros_runtime.node_main import (
 )
 from auv_msgs_py.ros_runtime.participant import Participant
 from auv_msgs_py.ros_runtime.qos_profiles import topic_qos
+from auv_msgs_py.ros_runtime.realtime_scheduling import (
+    PeriodicDeadlines,
+    RealtimeLoop,
+    declare_realtime_settings,
+    node_logger,
+)
 from auv_msgs_py.ros_runtime.scenario_params import declare_common, declare_frame_convention, declare_typed
 from auv_msgs_py.ros_runtime.wire_conventions import wrench_from_numbers
 from auv_msgs_py.topics import topic_name
@@ -113,6 +127,7 @@ class SimulatorNode:
         n_clock = declare_typed(node, "expected_clock_readers", -1, "lockstep start-up reliable /clock readers", True)
         self.wait_every_step = declare_typed(node, "wait_every_step", False,
                                              "lockstep: wait for the command on every step", True)
+        self.realtime = declare_realtime_settings(node)
         self.time_mode = mode
         self.realtime_factor = factor
         self.vehicle = Vehicle(scenario.vehicle)
@@ -156,6 +171,11 @@ class SimulatorNode:
         self._step_started = 0.0
         self._run_started = 0.0
         self._timer: Any = None
+        self._deadlines: PeriodicDeadlines | None = None
+        self._loop: RealtimeLoop | None = None
+        self._overruns = 0
+        self._unpublished = 0
+        self._max_late_ns = 0
 
     # ------------------------------------------------------------------ node_main protocol
     @property
@@ -163,6 +183,8 @@ class SimulatorNode:
         return self.run.exit_code
 
     def finish(self) -> None:
+        if self._loop is not None:
+            self._loop.stop()
         self.run.flush()
 
     def start(self, executor: Any) -> None:
@@ -189,8 +211,21 @@ class SimulatorNode:
             self._publish_sample()
             self._advance()
         else:
-            self.k = 0
-            self._timer = self.node.create_timer(self.dt / self.realtime_factor, self._tick)
+            self._start_realtime()
+
+    def _start_realtime(self) -> None:
+        """Priority and GC pacing, then tick 0 now and a steady-clock timer for the deadlines after it."""
+        from rclpy.clock import Clock, ClockType
+
+        self._loop = self.realtime.start(self.time_mode, node_logger(self.node))
+        period_ns = max(1, int(round(self.dt_ns / self.realtime_factor)))
+        self.k = 0
+        self._deadlines = PeriodicDeadlines(time.monotonic_ns(), period_ns)
+        # rcl's timer keeps its own phase (next call = previous + period) but skips the periods it
+        # missed; _tick asks the deadlines how many ticks are due and integrates through the missed ones.
+        self._timer = self.node.create_timer(period_ns * 1e-9, self._tick,
+                                             clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self._tick()
 
     # ------------------------------------------------------------------ inputs
     def _needs_command(self, k: int) -> bool:
@@ -282,16 +317,39 @@ class SimulatorNode:
             self._publish_sample()
 
     def _tick(self) -> None:
-        """Realtime step: publish x_k, then integrate with the newest command and wrench."""
-        if self.run.exit_code is not None:
+        """Realtime: publish x_k at its deadline, then integrate with the newest command and wrench.
+
+        A tick that comes more than a period late (the process or the machine stalled) does not publish
+        the samples whose deadlines passed meanwhile: the plant integrates through them with the held
+        command and the newest sample goes out, so simulated time stays locked to the wall clock and
+        the chain is not handed a burst of stale samples."""
+        assert self._deadlines is not None
+        now = time.monotonic_ns()
+        due = self._deadlines.take(now)
+        if due == 0 or self.run.exit_code is not None:
             return
+        oldest_due = self._deadlines.deadline_ns(self._deadlines.next_tick - due)
+        self._max_late_ns = max(self._max_late_ns, now - oldest_due)
+        skip = min(due - 1, self.n_steps - self.k)
+        if skip:
+            self._overruns += 1
+            self._unpublished += skip
+        for _ in range(skip):
+            if not self._integrate(self.k, self.tau_ext):
+                return
+            self.k += 1
         self._publish_sample()
         k = self.k
         if k == self.n_steps:
-            self.run.stop(EXIT_OK, f"realtime run complete: {self.n_steps + 1} samples")
+            self.run.stop(EXIT_OK, f"realtime run complete: {self.n_steps + 1 - self._unpublished} of "
+                                   f"{self.n_steps + 1} samples published; {self._overruns} overrun(s) (a tick "
+                                   f"more than a period late) integrated through {self._unpublished} sample(s); "
+                                   f"largest lateness {self._max_late_ns * 1e-6:.2f} ms")
             return
         if self._integrate(k, self.tau_ext):
             self.k = k + 1
+        if self._loop is not None:
+            self._loop.after_step()
 
     def _watch_step(self) -> None:
         if self.k < 0 or self.run.exit_code is not None:
