@@ -2,7 +2,7 @@
 
   .venv/bin/python bench/bench_lockstep.py [--ring-seconds 5] [--duration 25] [--realtime-duration 10]
                                            [--scenario paper_ideal] [--controller mrafc] [--skip-graph]
-                                           [--skip-realtime]
+                                           [--skip-realtime] [--realtime-load N]
 
 1. Bound: a 3-process DDS ring with the critical path's hops and messages, simulator -> noise
    (nav_msgs/Odometry) -> controller (nav_msgs/Odometry) -> simulator (std_msgs/Float64MultiArray),
@@ -19,7 +19,12 @@
    controller's command (thruster_manager/input_stamped) and compares the controller's publish
    times w_k (DDS source timestamps) with the commands' stamps t_k: control-period jitter =
    |(w_k - w_{k-1}) - (t_k - t_{k-1})| over consecutive commands, p50 / p99 (target p99 <= 2 ms);
-   also the drift |(w_k - w_0) - (t_k - t_0)| (median removed) of the time base.
+   also the drift |(w_k - w_0) - (t_k - t_0)| (median removed) of the time base. One command per
+   stamp (the first: keep-alive commands repeat the newest /clock stamp; see command_timing).
+   Baseline in the same run: a SCHED_FIFO 5 ms sleeper's wake-up lateness (the machine's floor for
+   one wake-up; the chain has three). ``--realtime-load N`` repeats the run with N busy-loop
+   processes at normal priority. A failing bag-metrics step of launch_suite.sh is tolerated here
+   (a realtime bag need not hold one command per sample); the nodes must have finished.
 
 Both processes groups run in a private ROS_DOMAIN_ID with ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST.
 """

@@ -433,12 +433,18 @@ class ControllerNode(LifecycleNode):
 
     def _on_measured(self, raw: bytes) -> None:
         self._input("measured", raw)
+        if self._loop is not None:
+            self._loop.after_step()  # realtime: the command is out, the next feedback a period away
 
     def _on_reference(self, raw: bytes) -> None:
         self._input("reference", raw)
+        if self._loop is not None:
+            self._loop.after_step()
 
     def _on_true(self, raw: bytes) -> None:
         self._input("true", raw)
+        if self._loop is not None:
+            self._loop.after_step()
 
     # ------------------------------------------------------------------ realtime
     def _input_realtime(self, kind: str, sample: OdometrySample) -> None:
@@ -455,8 +461,6 @@ class ControllerNode(LifecycleNode):
                 self._feedback = (sample.stamp_ns, x)
         if kind == self.feedback_kind:
             self._realtime_step(now_ns, from_timer=False)
-        if self._loop is not None:
-            self._loop.after_step()
 
     def _tick(self) -> None:
         """Control timer (steady clock, control_period): re-evaluates without a message, so stale data

@@ -130,6 +130,11 @@ class NoiseNode:
         self._loop = self.realtime.start(self.time_mode, node_logger(self.node))
 
     def _on_true(self, raw: bytes) -> None:
+        self._measure(raw)
+        if self._loop is not None:
+            self._loop.after_step()  # realtime: the measurement is out, the next sample a period away
+
+    def _measure(self, raw: bytes) -> None:
         try:
             sample = decode_odometry(raw)
         except ValueError as exc:
@@ -147,8 +152,6 @@ class NoiseNode:
             self.pub.publish(raw)
             if k == self.n_steps:
                 self.run.stop(EXIT_OK, f"published the last sample (k = {k}); exiting")
-            if self._loop is not None:
-                self._loop.after_step()
             return
         x_true = np.array(self.continuity.apply(sample.state_list(self.convention)), dtype=np.float64)
         x_pub = published_measurement(self.noise, k, x_true, self.noise_mode, self._last)
@@ -157,8 +160,6 @@ class NoiseNode:
         self.pub.publish(self.encoder.encode(x_pub, sample.stamp_ns))
         if k == self.n_steps:
             self.run.stop(EXIT_OK, f"published the last sample (k = {k}); exiting")
-        if self._loop is not None:
-            self._loop.after_step()
 
 
 def main(argv: Sequence[str] | None = None) -> int:
