@@ -125,7 +125,7 @@ class _Node:
 
 
 def test_gc_pacer_collects_only_after_a_step() -> None:
-    pacer = GcPacer(young_limit=50, gen1_every=3)
+    pacer = GcPacer(young_limit=50, gen1_every=3, gen2_every=2)
     try:
         pacer.start()
         assert not gc.isenabled()
@@ -137,11 +137,12 @@ def test_gc_pacer_collects_only_after_a_step() -> None:
         assert all(r() is None for r in refs)  # the young collection after the step freed the cycles
         assert pacer.after_step() == -1  # nothing allocated since: nothing to do
         generations = []
-        for _ in range(6):
+        for _ in range(12):
             for _ in range(60):
                 _Node()
             generations.append(pacer.after_step())
-        assert generations == [0, 1, 0, 0, 1, 0]  # every third pass also collects generation 1
+        # passes 2..13: every third also collects generation 1, every second of those generation 2
+        assert generations == [0, 1, 0, 0, 2, 0, 0, 1, 0, 0, 2, 0]
     finally:
         pacer.stop()
         gc.unfreeze()

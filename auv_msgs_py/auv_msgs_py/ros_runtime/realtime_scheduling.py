@@ -6,18 +6,18 @@ Why: in realtime mode the control-period jitter is set by how soon each process 
 after its input arrives. At normal priority another busy process (the recorder, a benchmark) delays
 it by whole scheduler slices (~4-30 ms measured); SCHED_FIFO preempts them. Python's cyclic
 collector runs whenever allocations pass a threshold, i.e. at an arbitrary point of a control
-step; ``GcPacer`` turns the automatic collector off and collects the young generations right after
+step; ``GcPacer`` turns the automatic collector off and collects the due generation right after
 a step's outputs went out, when the next input is a period away. ``PeriodicDeadlines`` gives the
-times t0 + k * period of tick k (absolute, so delays never accumulate) and how many ticks are due
-(a late tick is caught up instead of skipped, as rcl's timer does: rcl moves its next call time
-past ``now``, so every missed period shifts the simulated time against the wall clock for good).
+times t0 + k * period of tick k (absolute, so delays never accumulate) and how many ticks are due,
+so a caller can account for every missed one (rcl's timer keeps its phase but moves its next call
+past ``now``: a loop that advances one step per call loses each missed period for good).
 
-Parameter (declared by ``declare_realtime_priority``, read only):
+Parameters (declared by ``declare_realtime_settings``, read only):
   realtime_priority (int, -1): SCHED_FIFO priority 1..99 of every thread of the process in realtime
       mode; 0 = normal scheduling; -1 = DEFAULT_PRIORITY (10) in realtime mode, 0 in lockstep.
       Lockstep mode never changes the scheduling. If the OS refuses (no CAP_SYS_NICE / RLIMIT_RTPRIO)
       the node logs one warning and runs at normal priority.
-  realtime_gc (bool, true): realtime mode: GcPacer (automatic collector off, young generations
+  realtime_gc (bool, true): realtime mode: GcPacer (automatic collector off, the due generation
       collected after each step's outputs); false = Python's default collector.
 
 No rclpy at import time; the pure parts (priority choice, GcPacer, PeriodicDeadlines) work without ROS.
@@ -131,18 +131,21 @@ def restore_normal_scheduling() -> None:
 class GcPacer:
     """The cyclic collector at harmless moments: ``start`` freezes what exists (start-up objects live as
     long as the process) and disables automatic collection; ``after_step`` (call it right after a
-    step's outputs went out) collects generation 0 once ``young_limit`` allocations accumulated, and
-    generation 1 every ``gen1_every`` of those; ``stop`` re-enables the collector. Generation 2 is
-    never collected during the loop (what survives two collections is the run's long-lived state)."""
+    step's outputs went out) collects generation 0 once ``young_limit`` allocations accumulated,
+    generation 1 on every ``gen1_every``-th of those passes and generation 2 on every
+    ``gen2_every``-th generation-1 pass (Python's own thresholds are 700, 10, 10); ``stop``
+    re-enables the collector. With the start-up objects frozen, even a full pass only scans what the
+    run allocated since, so no garbage is left for long and no pass lands inside a step."""
 
-    def __init__(self, young_limit: int = 700, gen1_every: int = 10) -> None:
-        if young_limit < 1 or gen1_every < 1:
-            raise ValueError("young_limit and gen1_every must be >= 1")
+    def __init__(self, young_limit: int = 700, gen1_every: int = 10, gen2_every: int = 10) -> None:
+        if young_limit < 1 or gen1_every < 1 or gen2_every < 1:
+            raise ValueError("young_limit, gen1_every and gen2_every must be >= 1")
         self.young_limit = young_limit
         self.gen1_every = gen1_every
+        self.gen2_every = gen2_every
         self.active = False
-        self.passes = 0  # young collections run (of either generation)
-        self.gen1_passes = 0
+        self.passes = 0  # collections run (of any generation)
+        self.gen1_passes = 0  # of generation 1 or 2
         self._was_enabled = True
 
     def start(self) -> None:
@@ -155,13 +158,15 @@ class GcPacer:
         self.active = True
 
     def after_step(self) -> int:
-        """Collect the young generation(s) if due; returns the generation collected, or -1."""
+        """Collect the generation that is due, if any; returns it, or -1."""
         if not self.active or gc.get_count()[0] < self.young_limit:
             return -1
         self.passes += 1
-        generation = 1 if self.passes % self.gen1_every == 0 else 0
+        generation = 0
+        if self.passes % self.gen1_every == 0:
+            self.gen1_passes += 1
+            generation = 2 if self.gen1_passes % self.gen2_every == 0 else 1
         gc.collect(generation)
-        self.gen1_passes += generation
         return generation
 
     def stop(self) -> None:
