@@ -43,10 +43,9 @@ def tracked_eta_reference_from_bag(run: RunArrays, scenario: Scenario) -> NDArra
     return eta_ref
 
 
-def metrics_from_bag(bag_path: str | os.PathLike[str], scenario: Scenario,
+def metrics_from_run(run: RunArrays, scenario: Scenario,
                      position_threshold: float = DEFAULT_DIVERGENCE_THRESHOLD_M) -> dict[str, Any]:
-    """compute_metrics on a bag: true state (angles made continuous again) vs the tracked reference."""
-    run = read_run_arrays(bag_path)
+    """compute_metrics on a run's arrays: true state (angles made continuous again) vs the tracked reference."""
     x = run.x_true.copy()
     x[:, 3:6] = continuous_angles(x[:, 3:6])
     limits = np.array([t.limit for t in scenario.vehicle.thrusters])
@@ -57,4 +56,10 @@ def metrics_from_bag(bag_path: str | os.PathLike[str], scenario: Scenario,
                            position_threshold, guidance_eta_ref=run.eta_ref)
 
 
-__all__ = ["heading_positions", "metrics_from_bag", "tracked_eta_reference_from_bag"]
+def metrics_from_bag(bag_path: str | os.PathLike[str], scenario: Scenario,
+                     position_threshold: float = DEFAULT_DIVERGENCE_THRESHOLD_M) -> dict[str, Any]:
+    """metrics_from_run on bag_reader.read_run_arrays of a bag."""
+    return metrics_from_run(read_run_arrays(bag_path), scenario, position_threshold)
+
+
+__all__ = ["heading_positions", "metrics_from_bag", "metrics_from_run", "tracked_eta_reference_from_bag"]

@@ -16,6 +16,7 @@ from numpy.typing import NDArray
 
 from auv_msgs_py import conversions as conv
 from auv_msgs_py.cdr import jazzy_typestore
+from auv_msgs_py.frames import quat_to_euler_tuple
 from auv_msgs_py.topics import DEFAULT_PREFIX, TOPICS
 
 
@@ -97,49 +98,123 @@ class RunArrays:
         return values[:, labels.index(label)]
 
 
-def _stamped(decoded: dict[str, list[tuple[int, Any]]], topic: str, convert: Any) -> tuple[NDArray[np.int64], list[Any]]:
-    if topic not in decoded:
-        raise ValueError(f"bag has no topic {topic}")
-    stamps: list[int] = []
-    values: list[Any] = []
-    for _, msg in decoded[topic]:
-        stamps.append(conv.header_stamp_ns(msg))
-        values.append(convert(msg))
-    order = np.argsort(np.array(stamps, dtype=np.int64), kind="stable")
-    return np.array(stamps, dtype=np.int64)[order], [values[i] for i in order]
+#: Topic keys read_run_arrays needs (the others, e.g. /clock and the per-thruster Float64s, are not read).
+RUN_TOPIC_KEYS: tuple[str, ...] = (
+    "odom_true", "odom_measured", "reference_state", "commanded_wrench", "disturbance_wrench",
+    "thruster_forces_stamped", "reference_model_state", "membership_degrees", "adaptive_gain_norms",
+    "reference_path",
+)
+LABELLED_KEYS: tuple[str, ...] = ("reference_model_state", "membership_degrees", "adaptive_gain_norms")
+
+
+def _sorted_by_stamp(stamps: NDArray[np.int64], *columns: NDArray[np.float64]) -> tuple[NDArray[np.int64], ...]:
+    order = np.argsort(stamps, kind="stable")
+    return (stamps[order],) + tuple(c[order] for c in columns)
+
+
+def _euler_rows(orientation: NDArray[np.float64]) -> NDArray[np.float64]:
+    """(n, 3) ZYX angles of (n, 4) [x, y, z, w] quaternions, row by row with conversions' scalar formula.
+
+    The scalar frames.quat_to_euler_tuple (what conversions.odometry_to_state uses) keeps the numbers
+    bit-identical to decoding each message with rosbags; ~2 us a row.
+    """
+    if orientation.shape[0] == 0:
+        return np.zeros((0, 3))
+    return np.array([quat_to_euler_tuple(w, x, y, z) for x, y, z, w in orientation.tolist()], dtype=np.float64)
+
+
+def _odometry(arrays: Any) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
+    """(stamps, (n, 12) [eta; nu]) of an Odometry topic read as NED/FRD (conversions.odometry_to_state)."""
+    f = arrays.fields
+    if not f:
+        return arrays.stamps_ns, np.zeros((0, 12))
+    x = np.column_stack([f["position"], _euler_rows(f["orientation"]), f["linear"], f["angular"]])
+    return _sorted_by_stamp(arrays.stamps_ns, x)  # type: ignore[return-value]
+
+
+def _wrench(arrays: Any) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
+    f = arrays.fields
+    if not f:
+        return arrays.stamps_ns, np.zeros((0, 6))
+    return _sorted_by_stamp(arrays.stamps_ns, np.column_stack([f["force"], f["torque"]]))  # type: ignore[return-value]
+
+
+def _joint_state(arrays: Any, fld: str) -> tuple[NDArray[np.int64], tuple[str, ...], NDArray[np.float64]]:
+    names = tuple(str(n) for n in arrays.strings.get("name", ()))
+    if not arrays.fields:
+        return arrays.stamps_ns, names, np.zeros((0, len(names)))
+    t, values = _sorted_by_stamp(arrays.stamps_ns, arrays.fields[fld])
+    return t, names, values
 
 
 def read_run_arrays(path: str | os.PathLike[str], prefix: str = DEFAULT_PREFIX) -> RunArrays:
-    """Arrays of a run bag: states, reference, wrenches, thrusts and the labelled controller internals."""
-    name = {key: TOPICS[key].resolve(prefix) for key in TOPICS if not TOPICS[key].is_pattern}
-    bag = read_decoded(path, list(name.values()))
-    t_ns, x_true = _stamped(bag, name["odom_true"], conv.odometry_to_state)
-    t_meas, x_meas = _stamped(bag, name["odom_measured"], conv.odometry_to_state)
-    t_ref, ref = _stamped(bag, name["reference_state"], conv.odometry_to_reference)
-    t_cmd, tau_c = _stamped(bag, name["commanded_wrench"], conv.wrench_stamped_to_wrench)
-    t_dist, tau_ext = _stamped(bag, name["disturbance_wrench"], conv.wrench_stamped_to_wrench)
-    t_thr, thr = _stamped(bag, name["thruster_forces_stamped"],
-                          lambda m: (tuple(str(n) for n in m.name), conv.joint_state_values(m, None, "effort")))
+    """Arrays of a run bag: states, reference, wrenches, thrusts and the labelled controller internals.
+
+    Reads only the topics in RUN_TOPIC_KEYS, through evaluation.bag_access (MCAP chunk/message indexes)
+    and evaluation.message_arrays (columnar CDR decoding of fixed-layout messages, checked against
+    rosbags on the first and last message, per-message rosbags decoding otherwise). Same numbers as
+    converting each message with auv_msgs_py.conversions (NED/FRD as written).
+    """
+    from .evaluation.bag_access import open_bag
+    from .evaluation.input_errors import EvaluationInputError
+
+    try:
+        opened = open_bag(path)
+    except EvaluationInputError as exc:
+        raise ValueError(str(exc)) from None
+    with opened:
+        return run_arrays_of(opened, prefix)
+
+
+def run_arrays_of(bag: Any, prefix: str = DEFAULT_PREFIX) -> RunArrays:
+    """read_run_arrays on a bag already opened with evaluation.bag_access.open_bag (reads it; closes it)."""
+    from .evaluation.input_errors import EvaluationInputError
+    from .evaluation.message_arrays import decode_topic
+
+    name = {key: TOPICS[key].resolve(prefix) for key in RUN_TOPIC_KEYS}
+    try:
+        raw = bag.read([name[k] for k in RUN_TOPIC_KEYS])
+    except EvaluationInputError as exc:
+        raise ValueError(str(exc)) from None
+    finally:
+        bag.close()
+    for key in ("odom_true", "odom_measured", "reference_state", "commanded_wrench", "disturbance_wrench",
+                "thruster_forces_stamped"):
+        if name[key] not in raw:
+            raise ValueError(f"bag has no topic {name[key]}")
+
+    def decoded(key: str) -> Any:
+        try:
+            return decode_topic(name[key], raw[name[key]])
+        except EvaluationInputError as exc:
+            raise ValueError(exc.problem) from None
+
+    t_ns, x_true = _odometry(decoded("odom_true"))
+    t_meas, x_meas = _odometry(decoded("odom_measured"))
+    t_ref, ref = _odometry(decoded("reference_state"))
+    t_cmd, tau_c = _wrench(decoded("commanded_wrench"))
+    t_dist, tau_ext = _wrench(decoded("disturbance_wrench"))
+    t_thr, names, thrusts = _joint_state(decoded("thruster_forces_stamped"), "effort")
     for other, what in ((t_meas, "odom_measured"), (t_ref, "reference_state"), (t_cmd, "commanded_wrench"),
                         (t_dist, "disturbance_wrench"), (t_thr, "thruster_forces_stamped")):
         if not np.array_equal(other, t_ns):
             raise ValueError(f"{what} stamps do not match odom_true stamps")
     labelled: dict[str, tuple[tuple[str, ...], NDArray[np.float64]]] = {}
-    for key in ("reference_model_state", "membership_degrees", "adaptive_gain_norms"):
-        if name[key] in bag:
-            t_l, rows = _stamped(bag, name[key], conv.joint_state_to_labelled_vector)
+    for key in LABELLED_KEYS:
+        if name[key] in raw:
+            t_l, labels, values = _joint_state(decoded(key), "position")
             if not np.array_equal(t_l, t_ns):
                 raise ValueError(f"{key} stamps do not match odom_true stamps")
-            labelled[key] = (rows[0][0], np.array([r[1] for r in rows]))
+            labelled[key] = (labels, values)
     path_t = path_eta = None
-    for _, msg in bag.get(name["reference_path"], []):
+    path_raw = raw.get(name["reference_path"])
+    if path_raw is not None and path_raw.datas:
+        msg = jazzy_typestore().deserialize_cdr(bytes(path_raw.datas[-1]), path_raw.msgtype)
         path_t, path_eta = conv.path_to_eta_samples(msg)
-    names = thr[0][0] if thr else ()
     return RunArrays(
-        t_ns=t_ns, x_true=np.array(x_true), x_meas=np.array(x_meas),
-        eta_ref=np.array([r[0] for r in ref]), nu_ref=np.array([r[1] for r in ref]),
-        tau_c=np.array(tau_c), tau_ext=np.array(tau_ext), thrusts=np.array([r[1] for r in thr]),
-        thruster_names=names, labelled=labelled, path_t_ns=path_t, path_eta=path_eta,
+        t_ns=t_ns, x_true=x_true, x_meas=x_meas, eta_ref=ref[:, :6].copy(), nu_ref=ref[:, 6:].copy(),
+        tau_c=tau_c, tau_ext=tau_ext, thrusts=thrusts, thruster_names=names if thrusts.shape[0] else (),
+        labelled=labelled, path_t_ns=path_t, path_eta=path_eta,
     )
 
 
@@ -151,5 +226,5 @@ def read_topic_list(path: str | os.PathLike[str]) -> dict[str, str]:
         return {c.topic: c.msgtype for c in reader.connections}
 
 
-__all__ = ["RawMessage", "RunArrays", "continuous_angles", "iter_decoded", "read_decoded", "read_raw_messages",
-           "read_run_arrays", "read_topic_list"]
+__all__ = ["LABELLED_KEYS", "RUN_TOPIC_KEYS", "RawMessage", "RunArrays", "continuous_angles", "iter_decoded", "read_decoded", "read_raw_messages",
+           "read_run_arrays", "read_topic_list", "run_arrays_of"]

@@ -34,11 +34,12 @@ from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
 
 import numpy as np
+from numpy.typing import NDArray
 
 from auv_msgs_py.cdr import jazzy_typestore
 from auv_msgs_py.topics import DEFAULT_PREFIX, TOPICS
 
-from .bag_reader import RunArrays, read_raw_messages, read_run_arrays
+from .bag_reader import RunArrays, read_raw_messages, read_run_arrays, run_arrays_of
 
 #: Topics that are not one message per sample: the path (once) and the nodes' health messages.
 NON_SAMPLE_TOPIC_KEYS: tuple[str, ...] = ("reference_path", "diagnostics")
@@ -186,21 +187,53 @@ class TopicSamples:
         return self.off_grid == 0 and self.duplicates == 0 and not self.missing
 
 
-def sample_report(bag: str | Path, dt_ns: int, prefix: str = DEFAULT_PREFIX) -> dict[str, TopicSamples]:
-    """{topic: TopicSamples} of a closed bag: bag times on the dt grid, gaps, duplicates."""
+def bag_times(bag: str | Path, counts: Mapping[str, int] | None = None) -> dict[str, NDArray[np.int64]]:
+    """{topic: bag times (ns)} of every topic of a closed bag.
+
+    From the MCAP message indexes alone when the bag is one indexed MCAP file (no message is read;
+    accepted only if every topic's count equals ``counts``, the counts the bag announces, when given),
+    else by reading every message with rosbags.
+    """
+    from .evaluation.mcap_index_reader import read_indexed_times
+
+    path = Path(bag)
+    try:
+        storage = mcap_file(path)
+    except FileNotFoundError:
+        storage = None
+    if storage is not None and storage.suffix == ".mcap":
+        fast = read_indexed_times(storage)
+        if fast is not None and (counts is None or (set(fast) == set(counts)
+                                                    and all(len(fast[t][1]) == counts[t] for t in counts))):
+            return {t: times for t, (_, times) in fast.items()}
+    return {topic: np.array([m.timestamp for m in msgs], dtype=np.int64)
+            for topic, msgs in read_raw_messages(bag).items()}
+
+
+def sample_report(bag: str | Path, dt_ns: int, prefix: str = DEFAULT_PREFIX,
+                  counts: Mapping[str, int] | None = None) -> dict[str, TopicSamples]:
+    """{topic: TopicSamples} of a closed bag: bag times on the dt grid, gaps, duplicates.
+
+    ``counts``: the per-topic message counts the bag announces (from its metadata), if known; they
+    let the times come from the MCAP indexes (``bag_times``).
+    """
     if dt_ns <= 0:
         raise ValueError(f"dt_ns must be > 0, got {dt_ns}")
     out: dict[str, TopicSamples] = {}
-    for topic, msgs in read_raw_messages(bag).items():
-        stamps = np.array([m.timestamp for m in msgs], dtype=np.int64)
+    if counts is None:
+        counts = _topic_counts(Path(bag))
+    for topic, stamps in bag_times(bag, counts).items():
         if stamps.size == 0:
             out[topic] = TopicSamples(topic, 0, None, None, 0, 0)
             continue
         on_grid = stamps % dt_ns == 0
         ks = stamps[on_grid] // dt_ns
         unique = np.unique(ks)
-        missing = (sorted(set(range(int(unique.min()), int(unique.max()) + 1)) - set(unique.tolist()))
-                   if _sample_topic(topic, prefix) and unique.size else [])
+        missing: list[int] = []
+        if _sample_topic(topic, prefix) and unique.size:
+            present = np.zeros(int(unique.max() - unique.min()) + 1, dtype=bool)
+            present[unique - unique.min()] = True
+            missing = (np.flatnonzero(~present) + int(unique.min())).tolist()
         out[topic] = TopicSamples(topic, int(stamps.size), int(stamps.min()), int(stamps.max()),
                                   int((~on_grid).sum()), int(ks.size - unique.size), missing)
     return out
@@ -313,10 +346,11 @@ def compare_bags(a: str | Path, b: str | Path, ignore: Iterable[str] = (),
 
 # ------------------------------------------------------------------------------------ metrics
 def _topic_counts(bag: Path) -> dict[str, int]:
-    from rosbags.highlevel import AnyReader
+    """{topic: message count the bag announces} (rosbags reads metadata.yaml / the MCAP summary)."""
+    from .evaluation.bag_access import open_bag
 
-    with AnyReader([bag], default_typestore=jazzy_typestore()) as reader:
-        return {c.topic: c.msgcount for c in reader.connections}
+    with open_bag(bag) as opened:
+        return {t: info.count for t, info in opened.topics.items()}
 
 
 def aligned_copy(bag: Path, dst: Path, prefix: str = DEFAULT_PREFIX) -> tuple[int, list[str]]:
@@ -346,8 +380,12 @@ def aligned_copy(bag: Path, dst: Path, prefix: str = DEFAULT_PREFIX) -> tuple[in
 
 
 def metrics_document(bag: str | Path, scenario_file: str | Path, extra: Mapping[str, Any] | None = None,
-                     prefix: str = DEFAULT_PREFIX) -> dict[str, Any]:
-    """metrics.json content of a bag: bag_metrics.metrics_from_bag plus the runner's run information.
+                     prefix: str = DEFAULT_PREFIX, opened: Any = None) -> dict[str, Any]:
+    """metrics.json content of a bag: bag_metrics.metrics_from_run plus the runner's run information.
+
+    The bag is opened once (``opened``: already opened with evaluation.bag_access.open_bag on the
+    readable bag, i.e. after ``readable_bag``; it is closed here) and only the topics the metrics
+    need are read (bag_reader.run_arrays_of).
 
     bag_reader.read_run_arrays needs every per-sample topic on the same stamps. When they are not
     (realtime mode missed samples; controller internals over part of the run after a run-time
@@ -357,23 +395,26 @@ def metrics_document(bag: str | Path, scenario_file: str | Path, extra: Mapping[
     """
     import tempfile
 
-    from .bag_metrics import metrics_from_bag
+    from .bag_metrics import metrics_from_run
+    from .evaluation.bag_access import open_bag
     from .scenario import read_resolved
 
     sc = read_resolved(scenario_file)
     sim = sc.simulation
-    readable = readable_bag(bag, prefix)
+    readable = readable_bag(bag, prefix) if opened is None else Path(opened.path)
     notes: list[str] = []
-    counts = _topic_counts(readable)
-    n_true = counts.get(TOPICS["odom_true"].resolve(prefix), 0)
-    aligned = all(n == n_true for t, n in counts.items() if _sample_topic(t, prefix))
-    with tempfile.TemporaryDirectory(prefix="bag_metrics_") as tmp:
-        source = readable
-        if not aligned:
+    with (open_bag(readable) if opened is None else opened) as opened:
+        counts = {t: info.count for t, info in opened.topics.items()}
+        n_true = counts.get(TOPICS["odom_true"].resolve(prefix), 0)
+        aligned = all(n == n_true for t, n in counts.items() if _sample_topic(t, prefix))
+        if aligned:  # the usual case: one read of the needed topics
+            run = run_arrays_of(opened, prefix)
+    if not aligned:
+        with tempfile.TemporaryDirectory(prefix="bag_metrics_") as tmp:
             source = Path(tmp) / "bag"
             _, notes = aligned_copy(readable, source, prefix)
-        m = metrics_from_bag(source, sc)
-        run = read_run_arrays(source, prefix)
+            run = read_run_arrays(source, prefix)
+    m = metrics_from_run(run, sc)
     info: dict[str, Any] = {
         "scenario": sc.name,
         "controller": sc.controller.name,
@@ -384,7 +425,7 @@ def metrics_document(bag: str | Path, scenario_file: str | Path, extra: Mapping[
         "noise": {"kind": sc.noise.kind, "mode": sc.noise.mode},
         "time_mode": sim.time_mode,
         "source": "bag recorded over DDS (scripts/launch_suite.sh)",
-        "bag_salvaged": readable != Path(bag),
+        "bag_salvaged": Path(readable) != Path(bag),
         "samples_expected": sim.n_steps + 1,
         "samples_recorded": int(run.t_ns.shape[0]),
     }
@@ -398,24 +439,29 @@ EXIT_INCOMPLETE = 3
 
 
 def _cmd_metrics(args: argparse.Namespace) -> int:
+    from .evaluation.bag_access import open_bag
     from .metrics import write_metrics_json
 
-    if args.check and _cmd_check(args) != 0:
+    readable = readable_bag(args.bag)
+    opened = open_bag(readable)
+    counts = {t: info.count for t, info in opened.topics.items()}
+    if args.check and _cmd_check(args, readable, counts) != 0:
+        opened.close()
         return EXIT_INCOMPLETE
     extra = json.loads(args.extra) if args.extra else None
-    doc = metrics_document(args.bag, args.scenario, extra)
+    doc = metrics_document(args.bag, args.scenario, extra, opened=opened)
     write_metrics_json(args.out, doc)
     rms = doc.get("rms", {})
     print("rms " + " ".join(f"{k}={v:.4g}" for k, v in rms.items() if v is not None))
     return 0
 
 
-def _cmd_check(args: argparse.Namespace) -> int:
+def _cmd_check(args: argparse.Namespace, readable: Path | None = None, counts: Mapping[str, int] | None = None) -> int:
     from .scenario import read_resolved
 
     sc = read_resolved(args.scenario)
     n_samples = sc.simulation.n_steps + 1
-    report = sample_report(readable_bag(args.bag), sc.simulation.dt_ns)
+    report = sample_report(readable or readable_bag(args.bag), sc.simulation.dt_ns, counts=counts)
     last_ns = sc.simulation.n_steps * sc.simulation.dt_ns
     realtime = sc.simulation.time_mode == "realtime"
     by_name = {TOPICS[k].resolve(DEFAULT_PREFIX): k for k in TOPICS if not TOPICS[k].is_pattern}
@@ -460,7 +506,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 __all__ = [
     "BagComparison", "CONTROLLER_INTERNAL_KEYS", "EXIT_INCOMPLETE", "NON_SAMPLE_TOPIC_KEYS", "SalvageReport", "SalvageWarning", "TopicComparison", "TopicSamples",
-    "bag_is_closed", "compare_bags", "decoded_numbers", "main", "mcap_file", "metrics_document", "read_bag_arrays",
+    "bag_is_closed", "bag_times", "compare_bags", "decoded_numbers", "main", "mcap_file", "metrics_document", "read_bag_arrays",
     "aligned_copy", "readable_bag", "salvage_bag", "sample_report", "write_bag",
 ]
 

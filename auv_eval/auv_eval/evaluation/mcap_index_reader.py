@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Iterable
 
 import numpy as np
+from numpy.typing import NDArray
 
 from .bag_access import MCAP_MAGIC, RawTopic
 
@@ -76,7 +77,9 @@ def read_indexed(path: Path, topics: Iterable[str]) -> dict[str, RawTopic] | Non
         return None
 
 
-def _read(mm: mmap.mmap, wanted: set[str]) -> dict[str, RawTopic] | None:
+def _summary(mm: mmap.mmap) -> tuple[dict[int, str], dict[int, tuple[str, int]],
+                                     list[tuple[int, dict[int, int], str, int]]] | None:
+    """(schemas {id: name}, channels {id: (topic, schema id)}, chunk indexes) from the summary, or None."""
     size = len(mm)
     if size < 2 * len(MCAP_MAGIC) + _FOOTER_LEN or mm[:8] != MCAP_MAGIC or mm[size - 8:] != MCAP_MAGIC:
         return None
@@ -120,6 +123,62 @@ def _read(mm: mmap.mmap, wanted: set[str]) -> dict[str, RawTopic] | None:
         c.pos = end
     if not chunk_indexes:
         return None
+    return schemas, channels, chunk_indexes
+
+
+def _index_pairs(mm: mmap.mmap, offset: int, cid: int) -> NDArray[np.uint64] | None:
+    """(k, 2) [log_time, offset in the chunk] of channel ``cid`` from the message index at ``offset``."""
+    mi = _Cursor(mm, offset)
+    if mm[mi.pos] != OP_MESSAGE_INDEX:
+        return None
+    mi.pos += 1
+    mi.u64()
+    if mi.u16() != cid:
+        return None
+    n_bytes = mi.u32()
+    return np.frombuffer(mm, dtype="<u8", count=n_bytes // 8, offset=mi.pos).reshape(-1, 2)
+
+
+def read_indexed_times(path: Path, topics: Iterable[str] | None = None) -> dict[str, tuple[str, NDArray[np.int64]]] | None:
+    """{topic: (message type, log times (ns) in file order)} from the message indexes alone (no chunk is read).
+
+    ``topics`` None: every channel. None if the file has no usable summary / indexes.
+    """
+    try:
+        with path.open("rb") as f, mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ) as mm:
+            return _times(mm, None if topics is None else set(topics))
+    except (OSError, ValueError, struct.error, IndexError, KeyError, UnicodeDecodeError):
+        return None
+
+
+def _times(mm: mmap.mmap, wanted: set[str] | None) -> dict[str, tuple[str, NDArray[np.int64]]] | None:
+    parsed = _summary(mm)
+    if parsed is None:
+        return None
+    schemas, channels, chunk_indexes = parsed
+    ids = {cid: t for cid, (t, _) in channels.items() if wanted is None or t in wanted}
+    parts: dict[int, list[NDArray[np.int64]]] = {cid: [] for cid in ids}
+    for _, offsets, _, _ in chunk_indexes:
+        for cid in ids:
+            if cid in offsets:
+                pairs = _index_pairs(mm, offsets[cid], cid)
+                if pairs is None:
+                    return None
+                parts[cid].append(pairs[:, 0].astype(np.int64))  # a copy: the mmap can close
+    out: dict[str, tuple[str, NDArray[np.int64]]] = {}
+    for cid, topic in ids.items():
+        times = np.concatenate(parts[cid]) if parts[cid] else np.zeros(0, dtype=np.int64)
+        if topic in out:
+            times = np.concatenate([out[topic][1], times])
+        out[topic] = (schemas.get(channels[cid][1], ""), times)
+    return out
+
+
+def _read(mm: mmap.mmap, wanted: set[str]) -> dict[str, RawTopic] | None:
+    parsed = _summary(mm)
+    if parsed is None:
+        return None
+    schemas, channels, chunk_indexes = parsed
     want_ids = {cid: topic for cid, (topic, _) in channels.items() if topic in wanted}
     out = {topic: RawTopic(schemas.get(channels[cid][1], "")) for cid, topic in want_ids.items()}
     for start, offsets, compression, _ in chunk_indexes:
@@ -140,15 +199,9 @@ def _read(mm: mmap.mmap, wanted: set[str]) -> dict[str, RawTopic] | None:
             return None
         rec = np.frombuffer(records, dtype=np.uint8)
         for cid in hit:
-            mi = _Cursor(mm, offsets[cid])
-            if mm[mi.pos] != OP_MESSAGE_INDEX:
+            pairs = _index_pairs(mm, offsets[cid], cid)
+            if pairs is None:
                 return None
-            mi.pos += 1
-            mi.u64()
-            if mi.u16() != cid:
-                return None
-            n_bytes = mi.u32()
-            pairs = np.frombuffer(mm, dtype="<u8", count=n_bytes // 8, offset=mi.pos).reshape(-1, 2)
             times, offs = pairs[:, 0].astype(np.int64), pairs[:, 1].astype(np.int64)
             if offs.size == 0:
                 continue
@@ -166,4 +219,4 @@ def _read(mm: mmap.mmap, wanted: set[str]) -> dict[str, RawTopic] | None:
     return out
 
 
-__all__ = ["read_indexed"]
+__all__ = ["read_indexed", "read_indexed_times"]
