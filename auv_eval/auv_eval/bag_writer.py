@@ -79,6 +79,9 @@ class RunRecord:
     thruster_names: tuple[str, ...] = THRUSTER_NAMES
     internals: Mapping[str, LabelledSeries] = field(default_factory=dict)
     diverged_from: int | None = None  # first sample index flagged as diverged (diagnostics ERROR)
+    #: (pose 6x6, twist 6x6) covariance written on every measured odometry message, NED/FRD: the noise
+    #: model's covariance() as the noise node publishes it (auv_sim noise_node); None: all zero (no noise).
+    measured_covariance: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
 
     def __post_init__(self) -> None:
         n = self.t_ns.shape[0]
@@ -267,6 +270,7 @@ def write_run_bag(
         internal_topics = [(key, TOPICS[key].resolve(prefix), record.internals[key])
                            for key in INTERNAL_TOPIC_KEYS if key in record.internals]
         spec_true, spec_meas, spec_ref = TOPICS["odom_true"], TOPICS["odom_measured"], TOPICS["reference_state"]
+        meas_pose_cov, meas_twist_cov = record.measured_covariance or (None, None)
         names = record.thruster_names
         t_list = [int(v) for v in record.t_ns.tolist()]
         for k, stamp in enumerate(t_list):
@@ -278,7 +282,9 @@ def write_run_bag(
             put(t_true, "odom_true", conv.state_to_odometry(record.x_true[k], stamp, frame_id=spec_true.frame_id,
                                                             child_frame_id=spec_true.child_frame_id), stamp)
             put(t_meas, "odom_measured", conv.state_to_odometry(record.x_meas[k], stamp, frame_id=spec_meas.frame_id,
-                                                                child_frame_id=spec_meas.child_frame_id), stamp)
+                                                                child_frame_id=spec_meas.child_frame_id,
+                                                                pose_covariance=meas_pose_cov,
+                                                                twist_covariance=meas_twist_cov), stamp)
             put(t_ref, "reference_state", conv.reference_to_odometry(record.eta_ref[k], record.nu_ref[k], stamp,
                                                                      frame_id=spec_ref.frame_id,
                                                                      child_frame_id=spec_ref.child_frame_id), stamp)

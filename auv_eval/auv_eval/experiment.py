@@ -161,6 +161,7 @@ def run_record(scenario: Scenario, controller: str, result: ClosedLoopResult, pa
         path_eta=np.asarray(ref.eta), path_t_ns=path_t_ns, controller=controller,
         thruster_names=tuple(parts.vehicle.allocation.names),
         internals=controller_internal_series(controller, result.internals), diverged_from=diverged_from,
+        measured_covariance=parts.noise.covariance() if parts.noise is not None else None,
     )
 
 

@@ -7,9 +7,9 @@ once, and agree with the in-process bag message by message within 1e-12 in every
 (/diagnostics excluded: the nodes' health messages are not the runner's per-sample status).
 metrics.json from the bag must give the runner's numbers.
 
-Two differences are known and kept visible as strict xfails (they pass once fixed upstream):
-the runner's bag has zero covariance on the measured odometry where the noise node publishes the
-noise model's covariance, and the payloads are not bit-identical because the controller node reads
+The measured odometry carries the noise model's covariance in both bags (runner: bag_writer's
+RunRecord.measured_covariance). One difference is known and kept visible as a strict xfail (it
+passes once fixed upstream): the payloads are not bit-identical because the controller node reads
 the attitude back from the odometry quaternion while the in-process controller gets the Euler
 angles directly (differences of a few 1e-16 that grow to ~1e-13 within 1.5 s).
 """
@@ -136,13 +136,16 @@ def test_metrics_from_the_dds_bag_equal_the_runner_metrics(runs: Runs) -> None:
 
 
 @pytest.mark.ros
-@pytest.mark.xfail(strict=True, reason="runner gap: its bag writes zero covariance on the measured odometry, "
-                                       "the noise node publishes the noise model's covariance")
 def test_measured_odometry_covariance_matches_the_runner(runs: Runs) -> None:
     if runs.controller != "mrafc":  # the noisy case
         pytest.skip("no sensor noise in this case")
     cmp = runs.comparison(skip_covariance=False)
     assert cmp.topics[MEASURED].max_abs_difference <= TOLERANCE, cmp.summary()
+    # and the covariance is really there (the noise model's diagonal std^2), not zero on both sides
+    from auv_eval.bag_reader import iter_decoded
+
+    _, msg = next(iter_decoded(runs.reference_bag, MEASURED))
+    assert max(abs(float(v)) for v in msg.pose.covariance) > 0.0
 
 
 @pytest.mark.ros
