@@ -80,9 +80,24 @@ exe_cmd() {
 }
 
 # ---------------------------------------------------------------- isolation
-# A private DDS domain on this host only: parallel runs (and tests) never see each other.
+# A private DDS domain on this host only: parallel runs (and tests) never see each other. Without
+# --domain-id, the first free id of 1..101 from a random start: an id is taken by holding an flock on
+# /tmp/auv_mrafc_domain_locks/<id>.lock for the whole run (the nodes inherit the descriptor, so the
+# id stays taken while any of them lives; the kernel drops the lock when the last one exits).
 if [ -z "$domain_id" ]; then
-    domain_id=$(( (RANDOM % 101) + 1 ))
+    lock_dir="${AUV_MRAFC_DOMAIN_LOCK_DIR:-/tmp/auv_mrafc_domain_locks}"
+    mkdir -p "$lock_dir" 2>/dev/null && chmod 1777 "$lock_dir" 2>/dev/null
+    first=$(( RANDOM % 101 ))
+    for i in $(seq 0 100); do
+        candidate=$(( (first + i) % 101 + 1 ))
+        if command -v flock >/dev/null 2>&1 && { exec {domain_lock_fd}>>"$lock_dir/$candidate.lock"; } 2>/dev/null; then
+            if flock -n "$domain_lock_fd"; then domain_id=$candidate; break; fi
+            exec {domain_lock_fd}>&-
+        elif ! command -v flock >/dev/null 2>&1; then
+            domain_id=$candidate; break  # no flock(1): a random id, as before
+        fi
+    done
+    [ -n "$domain_id" ] || { echo "launch_suite: every ROS domain id 1..101 is taken (locks in $lock_dir)" >&2; exit 2; }
 fi
 export ROS_DOMAIN_ID="$domain_id"
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
