@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import numpy as np
+import scipy.linalg
 
 from auv_control.reference_state import ReferenceOptions
 from auv_control.lqr import LqrConfig, LqrController, are_residual, lqr, lqr_gain
@@ -20,6 +21,20 @@ def test_gain_solves_are(vehicle, models):
     assert eigs.real.max() < 0
     # position gains ~ sqrt(q_position / r) = 1e4 (MODEL.md 5.1); sign follows J(pi) = diag(-1, -1, 1)
     np.testing.assert_allclose(np.diag(K[:, :6]) * np.array([-1, -1, 1, 1, 1, 1]), 1e4, rtol=2e-3)
+
+
+def test_gain_is_a_newton_kleinman_fixed_point(vehicle, models):
+    """The ARE solution is accurate to rounding, not only to a small residual: one Newton-Kleinman
+    step (solve (A - B K)^T S' + S' (A - B K) + Q + K^T R K = 0) leaves K unchanged to 1e-10 of
+    max |K|. (scipy without balancing is off by ~2e-4 on this badly scaled problem, MODEL.md 5.1
+    warns the LQR row is sensitive to that; the paper-profile run is not sensitive at 1e-10.)"""
+    K, S, _ = lqr_gain(vehicle, LqrConfig())
+    A, B = models.A[0], models.B
+    Q = np.diag([1e8] * 6 + [1e4] * 6)
+    Ac = A - B @ K
+    S_next = scipy.linalg.solve_continuous_lyapunov(Ac.T, -(Q + K.T @ K))
+    K_next = B.T @ (S_next + S_next.T) / 2
+    assert np.abs(K_next - K).max() < 1e-10 * np.abs(K).max()
 
 
 def test_lqr_function_scalar_case():

@@ -89,14 +89,35 @@ def test_lqr_table_ii(vehicle):
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="Table I LQR is one realisation of a chaotic saturated loop: after it "
-                   "loses the spiral (~30 s) the outcome changes basin under 1 % changes of K (K x 0.98: "
-                   "x 0.646 y 1.547 z 0.0114 phi 0.0120 theta 0.0025 psi 1.473, i.e. MODEL.md's +6/-5/-1/+19/0/-2 %; "
-                   "K x 0.99 and x 1.00: x 3.7 y 2.3). Ours, K exact: x 3.65 y 2.29; see the control report")
+                   "loses the spiral (~30 s) the outcome changes basin under sub-percent changes of K (K x 0.98: "
+                   "x 0.646 y 1.547 z 0.0114 phi 0.0120 theta 0.0025 psi 1.473, i.e. about MODEL.md's "
+                   "+6/-5/-1/+19/0/-2 %; K x 0.97, 0.985, 0.99, 1.00, 1.01, 1.02: x 0.89 to 3.7). Ours, K exact "
+                   "(accurate to 1e-13, test_lqr_table_i_run_is_insensitive_to_riccati_rounding): x 3.65 "
+                   "y 2.29. No reading of MODEL.md tried (inertia Mb variants, G, reference timing, heading "
+                   "position and wrapping, ARE solver, command delay) moves it into MODEL.md's basin")
 def test_lqr_table_i(vehicle):
     res = paper_run(vehicle, "lqr")
     rms = tracking_rms(res)
     rms[5] = tracking_rms(res, wrap=False)[5]
     np.testing.assert_allclose(rms, TABLE_I["lqr"], rtol=0.15)
+
+
+@pytest.mark.slow
+def test_lqr_table_i_run_is_insensitive_to_riccati_rounding(vehicle):
+    """MODEL.md 5.1 ascribes LQR row differences to the accuracy of the Riccati solution. Ours is
+    accurate to 1e-13 (tests/control/test_lqr.py), and a 1e-12 relative change of K, far above
+    that, moves no Table I RMS by more than 1e-6 (it takes ~1e-8 to move them by 0.1 %). So two
+    scipy-ARE implementations of the same model, reference and loop give the same Table I row: the
+    gap between ours and MODEL.md 6's is not the ARE solve."""
+    ref = paper_reference()
+    rows = []
+    for scale in (None, 1.0 + 1e-12 * np.cos(np.arange(72.0)).reshape(6, 12)):
+        controller = make_controller("lqr", vehicle)
+        if scale is not None:
+            controller.K = controller.K * scale
+        res = run_closed_loop(Plant(vehicle, "euler"), controller, ref, paper_initial_state(), 0.005, len(ref.t))
+        rows.append(tracking_rms(res, wrap=False))
+    np.testing.assert_allclose(rows[1], rows[0], rtol=1e-6, atol=0)
 
 
 @pytest.mark.slow
