@@ -296,6 +296,23 @@ def drain(node: RecorderNode) -> None:
 EXIT_OK, EXIT_RUNTIME_ERROR, EXIT_CONFIG_ERROR = 0, 1, 2
 
 
+def _profiled(run: Callable[[], Any]) -> None:
+    """``run()``, under cProfile when AUV_NODE_PROFILE names a directory (as the suite's other nodes:
+    auv_msgs_py.ros_runtime.node_main): statistics to ``DIR/recorder_node.prof``."""
+    directory = os.environ.get("AUV_NODE_PROFILE", "")
+    if not directory:
+        run()
+        return
+    import cProfile
+
+    profiler = cProfile.Profile(time.thread_time) if os.environ.get("AUV_NODE_PROFILE_CPU") else cProfile.Profile()
+    try:
+        profiler.runcall(run)
+    finally:
+        os.makedirs(directory, exist_ok=True)
+        profiler.dump_stats(os.path.join(directory, "recorder_node.prof"))
+
+
 def main(args: list[str] | None = None) -> int:
     """Entry point ``recorder_node``: record until SIGINT/SIGTERM, then close the bag cleanly.
 
@@ -333,8 +350,7 @@ def main(args: list[str] | None = None) -> int:
         except ValueError as exc:
             print(f"recorder_node: configuration error: {exc}", file=sys.stderr)
             return EXIT_CONFIG_ERROR
-        record_until(node, lambda: bool(stop), node.batch_period)
-        drain(node)
+        _profiled(lambda: (record_until(node, lambda: bool(stop), node.batch_period), drain(node)))
     except Exception as exc:  # noqa: BLE001 - report, still close the bag below
         print(f"recorder_node: {type(exc).__name__}: {exc}", file=sys.stderr)
         status = EXIT_RUNTIME_ERROR

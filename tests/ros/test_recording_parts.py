@@ -161,3 +161,40 @@ def test_header_less_messages_take_the_stamp_of_the_sibling_with_their_sequence_
     assert q.overflowing
     assert q.take_unpaired() == ["orphan#1", "orphan#2", "orphan#3", "orphan#4"]
     assert q.pending_count == 0 and not q.overflowing
+
+
+def test_the_fast_message_write_gives_the_bytes_of_rosbags_own_write(tmp_path: Path) -> None:
+    """ChunkedBagWriter.write packs MCAP message records itself; the file must be byte for byte what
+    rosbags' Writer.write produces (same records, chunk boundaries, indexes and statistics)."""
+    payloads = [serialize_message(conv.ns_to_clock(k * 5_000_000)) for k in range(40)]
+    big = serialize_message(conv.thrusts_to_float64_multi_array(np.linspace(-1, 1, 6)))
+    files = []
+    for fast in (True, False):
+        bag = tmp_path / f"bag_{fast}"
+        w = ChunkedBagWriter(bag, flush_period_s=1e9)
+        assert w._fast  # rosbags' MCAP writer of the layout the fast path knows
+        w._fast = fast
+        w.add_topic("/clock", "rosgraph_msgs/msg/Clock", "clock")
+        w.add_topic("/auv/thrusters/forces", "std_msgs/msg/Float64MultiArray", "lockstep")
+        for k, p in enumerate(payloads):
+            w.write("/clock", k * 5_000_000, p)
+            w.write("/auv/thrusters/forces", k * 5_000_000 + (3 if k % 7 else 10_000_000), big)
+            if k == 20:
+                w.flush()  # a periodic chunk close in between
+        for k in range(12_000):  # > 1 MiB in one chunk: the size limit closes chunks as well
+            w.write("/auv/thrusters/forces", (40 + k) * 5_000_000, big)
+        w.close()
+        files.append(bag)
+    data = [next(bag.glob("*.mcap")).read_bytes() for bag in files]
+    # everything before the metadata record (which holds the bag's own path) is byte for byte equal:
+    # message records, chunks and their message indexes
+    cut = [d.index(b"\x07\x00\x00\x00rosbag2") - 9 for d in data]  # op + length of the Metadata record
+    assert cut[0] > 2**20 and data[0][:cut[0]] == data[1][:cut[1]]
+    from rosbags.rosbag2 import Reader
+
+    seen = []
+    for bag in files:  # and the summary (statistics, chunk indexes) reads the same
+        with Reader(bag) as r:
+            seen.append((r.message_count, r.start_time, r.end_time,
+                         [(c.topic, t, bytes(d)) for c, t, d in r.messages()]))
+    assert seen[0] == seen[1] and seen[0][0] == 2 * 40 + 12_000

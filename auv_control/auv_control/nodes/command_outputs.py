@@ -30,7 +30,7 @@ from auv_msgs_py.topics import topic_name
 
 from ..safety.command_stats import CommandStats
 from ..safety.output_guard import GuardedCommand, OutputGuard
-from .internal_topics import INTERNAL_TOPIC_KEYS, internal_vectors
+from .internal_topics import INTERNAL_TOPIC_KEYS, InternalTopicPlan
 
 
 class CommandOutputs:
@@ -62,6 +62,8 @@ class CommandOutputs:
         self._wrench = WrenchStampedEncoder(body_frame)
         self._record = thrust_joint_state_encoder(names, body_frame)
         self._internal: dict[tuple[str, tuple[str, ...], str], JointStateEncoder] = {}
+        self._plan: InternalTopicPlan | None = None
+        self._plan_encoders: list[tuple[Any, JointStateEncoder]] = []
         self.stats = CommandStats(time.monotonic())
         self.guard_events = 0
         self.guard_events_window = 0
@@ -78,14 +80,22 @@ class CommandOutputs:
             self.guard_events_window += 1
             self.last_guard_event = cmd.event
         self._send(cmd, stamp_ns)
-        if output.internals and not cmd.zero:
-            for key, (labels, values, frame_id) in internal_vectors(law, output.internals).items():
-                cache_key = (key, labels, frame_id)
-                encoder = self._internal.get(cache_key)
-                if encoder is None:
-                    encoder = self._internal[cache_key] = JointStateEncoder(labels, frame_id=frame_id)
-                self.pubs[key].publish(encoder.encode(values, stamp_ns))
+        internals = output.internals
+        if internals and not cmd.zero:
+            plan = self._plan
+            if plan is None or not plan.matches(law, internals):
+                plan = self._plan = InternalTopicPlan(law, internals)
+                self._plan_encoders = [(self.pubs[key], self._encoder(key, *plan.labels[key])) for key in plan.labels]
+            for (pub, encoder), (_key, values) in zip(self._plan_encoders, plan.values(internals)):
+                pub.publish(encoder.encode(values, stamp_ns))
         return cmd
+
+    def _encoder(self, key: str, labels: tuple[str, ...], frame_id: str) -> JointStateEncoder:
+        cache_key = (key, labels, frame_id)
+        encoder = self._internal.get(cache_key)
+        if encoder is None:
+            encoder = self._internal[cache_key] = JointStateEncoder(labels, frame_id=frame_id)
+        return encoder
 
     def publish_zero(self, stamp_ns: int) -> GuardedCommand:
         cmd = self.guard.zero()

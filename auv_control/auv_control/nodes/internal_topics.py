@@ -6,6 +6,10 @@ import auv_eval; tests/nodes/test_internal_topics.py compares the two for every 
 (labels x_m.<state>), memberships of the model's yaw (mu_1..mu_4, eq. 34) then of the measured yaw
 (plant.mu_*, eq. 37-38), the norms |K_j - K_j*| and |L_j - I|. MRAC: x_m = [y_m; y_m'] (labels
 y_m.<eta>, y_m_dot.<eta>) and |K_I|. LQR: nothing.
+
+``InternalTopicPlan`` keeps the labels of one shape of internals (a law gives the same keys and
+sizes every step) and only gathers the numbers per step: building the labels again cost the
+controller node ~40 us per lockstep step.
 """
 from __future__ import annotations
 
@@ -54,3 +58,52 @@ def internal_vectors(controller: str, internals: Mapping[str, Any]) -> dict[str,
     if norm_values:
         out["adaptive_gain_norms"] = (tuple(norm_labels), np.concatenate(norm_values), "")
     return out
+
+
+def _sources(internals: Mapping[str, Any]) -> dict[str, tuple[str, ...]]:
+    """{topic key: the internals keys whose values it concatenates}, as internal_vectors gathers them."""
+    out: dict[str, tuple[str, ...]] = {}
+    if internals.get("x_m") is not None:
+        out["reference_model_state"] = ("x_m",)
+    mu = tuple(k for k in ("mu_model", "mu_plant") if k in internals)
+    if mu:
+        out["membership_degrees"] = mu
+    norms = tuple(sorted(k for k in internals if k.endswith("_norm")))
+    if norms:
+        out["adaptive_gain_norms"] = norms
+    return out
+
+
+def internals_signature(internals: Mapping[str, Any]) -> tuple[Any, ...]:
+    """What the labels depend on: the keys and the sizes of the published values."""
+    return tuple((k, np.size(v)) for k, v in internals.items()
+                 if k == "x_m" or k.startswith("mu_") or k.endswith("_norm"))
+
+
+class InternalTopicPlan:
+    """Labels and frames of internal_vectors(controller, internals) for internals of one signature;
+    ``values(internals)`` gives the numbers of a later step of the same signature (floats per topic)."""
+
+    def __init__(self, controller: str, internals: Mapping[str, Any]) -> None:
+        self.controller = controller
+        self.signature = internals_signature(internals)
+        vectors = internal_vectors(controller, internals)
+        self.labels: dict[str, tuple[tuple[str, ...], str]] = {k: (v[0], v[2]) for k, v in vectors.items()}
+        sources = _sources(internals)
+        self._sources = [(key, sources[key]) for key in vectors]
+
+    def matches(self, controller: str, internals: Mapping[str, Any]) -> bool:
+        return controller == self.controller and internals_signature(internals) == self.signature
+
+    def values(self, internals: Mapping[str, Any]) -> list[tuple[str, list[float]]]:
+        """[(topic key, values)] in the order of internal_vectors; equal to its value arrays."""
+        out: list[tuple[str, list[float]]] = []
+        for key, names in self._sources:
+            if len(names) == 1:
+                out.append((key, np.asarray(internals[names[0]], dtype=np.float64).reshape(-1).tolist()))
+            else:
+                vals: list[float] = []
+                for name in names:
+                    vals += np.asarray(internals[name], dtype=np.float64).reshape(-1).tolist()
+                out.append((key, vals))
+        return out

@@ -8,11 +8,18 @@ to one period: closed chunks are complete records that ``bag_reading`` salvages 
 package. A sidecar JSON with the per-topic counts is rewritten at every flush and at close.
 Connections are added on a topic's first message, so the bag lists exactly the topics that carried
 data (as the in-process runner's bag does: e.g. no controller-internal topics under LQR).
+
+``write`` appends the MCAP message record itself (one struct pack; the same bytes and bookkeeping
+as rosbags 0.11's ``McapWriter.write``, which costs ~20 us of Python per message in small integer
+writes plus a linear connection check): the recorder writes ~17 messages per lockstep step on the
+machine the lockstep graph runs on. Anything else than an uncompressed MCAP writer of that layout
+uses rosbags' own ``Writer.write``.
 """
 from __future__ import annotations
 
 import json
 import os
+import struct
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -25,6 +32,12 @@ from auv_msgs_py.qos import rosbags_qos
 
 #: Default wall-clock period between chunk closes (s).
 DEFAULT_FLUSH_PERIOD_S = 1.0
+#: MCAP Message record head: opcode 0x05, record length, channel id, sequence, log time, publish time.
+_MESSAGE_HEAD = struct.Struct("<BQHIQQ")
+#: Bytes of a Message record after its length field, without the payload.
+_MESSAGE_FIXED = 2 + 4 + 8 + 8
+#: rosbags' McapWriter closes a chunk beyond this many bytes.
+_CHUNK_LIMIT = 2**20
 
 
 def counts_path_for(bag_path: Path | str) -> Path:
@@ -58,6 +71,7 @@ class ChunkedBagWriter:
         self._topic_info: dict[str, tuple[str, str]] = {}
         self.counter = TopicCounter()
         self._last_flush = time.monotonic()
+        self._fast = _fast_path_usable(self._writer)
         self.chunks_closed = 0
         self.closed = False
         #: Extra entries of the counts document (e.g. the recorder's /clock source timestamps).
@@ -88,7 +102,33 @@ class ChunkedBagWriter:
             msg_type, qos_key = self._topic_info[name]
             conn = self._connections[name] = self._writer.add_connection(
                 name, msg_type, typestore=self._typestore, offered_qos_profiles=[rosbags_qos(qos_key)])
-        self._writer.write(conn, stamp_ns, data)
+        if self._fast:
+            storage = self._writer.storage
+            chunk = storage.chunk
+            cid = conn.id
+            if stamp_ns < storage.message_start_time:
+                storage.message_start_time = stamp_ns
+            if stamp_ns > storage.message_end_time:
+                storage.message_end_time = stamp_ns
+            if stamp_ns < chunk.message_start_time:
+                chunk.message_start_time = stamp_ns
+            if stamp_ns > chunk.message_end_time:
+                chunk.message_end_time = stamp_ns
+            storage.channel_stats[cid] += 1
+            bio = chunk.bio
+            chunk.msgs[cid].append((stamp_ns, bio.tell()))
+            bio.write(_MESSAGE_HEAD.pack(0x05, _MESSAGE_FIXED + len(data), cid, 0, stamp_ns, stamp_ns))
+            bio.write(data)
+            writer = self._writer
+            writer.counts[cid] += 1
+            if stamp_ns < writer.min_timestamp:
+                writer.min_timestamp = stamp_ns
+            if stamp_ns > writer.max_timestamp:
+                writer.max_timestamp = stamp_ns
+            if bio.tell() > _CHUNK_LIMIT:
+                storage.close_chunk()
+        else:
+            self._writer.write(conn, stamp_ns, data)
         self.counter.written[name] += 1
 
     def maybe_flush(self, now: float | None = None) -> bool:
@@ -134,6 +174,23 @@ class ChunkedBagWriter:
         tmp = self.counts_path.with_name(self.counts_path.name + ".tmp")
         tmp.write_text(json.dumps(self.counts_document(closed), indent=1, sort_keys=True) + "\n")
         os.replace(tmp, self.counts_path)
+
+
+def _fast_path_usable(writer: Writer) -> bool:
+    """True for an open, uncompressed rosbags MCAP writer with the attributes ``write`` updates."""
+    from rosbags.rosbag2.storage_mcap import McapWriter
+    from rosbags.rosbag2.writer import CompressionMode
+
+    storage = writer.storage
+    if not isinstance(storage, McapWriter) or writer.compression_mode != CompressionMode.NONE:
+        return False
+    chunk = getattr(storage, "chunk", None)
+    return all(hasattr(storage, a) for a in ("message_start_time", "message_end_time", "channel_stats",
+                                                "close_chunk")) \
+        and chunk is not None and all(hasattr(chunk, a) for a in ("message_start_time", "message_end_time", "msgs",
+                                                                  "bio")) \
+        and isinstance(getattr(writer, "counts", None), dict) \
+        and all(hasattr(writer, a) for a in ("min_timestamp", "max_timestamp"))
 
 
 __all__ = ["ChunkedBagWriter", "TopicCounter", "counts_path_for", "DEFAULT_FLUSH_PERIOD_S"]

@@ -13,6 +13,9 @@ Two wait sets: the hot one (subscriptions, timers and the executor's own guard) 
 waits on; the cold one (services, clients, node guard conditions, waitables such as QoS event
 handlers) is polled without waiting at most every ``cold_period`` seconds, so a lifecycle node's
 eleven services do not cost every lockstep step. Service latency is therefore up to cold_period.
+Each rcl wait costs ~40 us of CPU with these wheels (rmw_fastrtps attaches and detaches a condition
+per entity), so the default cold_period (50 ms) keeps both the cold polls and the timed-out hot
+waits (a hot wait lasts at most cold_period) to a small fraction of the lockstep steps.
 
 Extras the suite's nodes use: ``set_wakes`` (a subscription whose data is not needed yet stops
 waking the process: it is drained at the start of every cycle instead, so a message that arrives
@@ -33,7 +36,7 @@ from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 #: Longest single wait (s): signals are handled in Python only between waits.
 DEFAULT_IDLE_PERIOD_S = 0.1
 #: Services, clients, node guards and waitables are polled at most this often (s).
-DEFAULT_COLD_PERIOD_S = 0.005
+DEFAULT_COLD_PERIOD_S = 0.05
 
 
 def _run(result: Any) -> None:
@@ -60,7 +63,10 @@ class LeanExecutor(Executor):
         self._stop = False
         self._polled: dict[Any, Callable[[bytes], None]] = {}
         self._quiet: set[Any] = set()
+        self._quiet_changed = True
         self._waited: list[Any] = []
+        self._waited_handles: list[Any] = []
+        self._quiet_subs: list[Any] = []
         self._idle_hooks: list[Callable[[], None]] = []
         self._stop_conditions: list[Callable[[], bool]] = []
         self._next_idle = 0.0
@@ -95,10 +101,14 @@ class LeanExecutor(Executor):
     def set_wakes(self, subscription: Any, wakes: bool) -> None:
         """``wakes=False``: the subscription stops waking the executor; its messages are taken (and its
         callback run) at the start of every cycle. Cheap to toggle every step (no wait-set rebuild)."""
+        quiet = self._quiet
         if wakes:
-            self._quiet.discard(subscription)
-        else:
-            self._quiet.add(subscription)
+            if subscription in quiet:
+                quiet.discard(subscription)
+                self._quiet_changed = True
+        elif subscription not in quiet:
+            quiet.add(subscription)
+            self._quiet_changed = True
 
     def add_idle_hook(self, hook: Callable[[], None]) -> None:
         """Call ``hook()`` at most every ``idle_period`` seconds of wall time while spinning."""
@@ -148,19 +158,27 @@ class LeanExecutor(Executor):
                                        len(srvs) + extra[4], extra[5], ctx) if cold else None
         self._subs, self._srvs, self._tmrs, self._clis, self._gcs, self._wts = subs, srvs, tmrs, clis, gcs, wts
         self._own_gcs = own
+        self._own_gc_handles = [g.handle for g in own]
+        self._tmr_handles = [t.handle for t in tmrs]
+        self._quiet_changed = True
         self._dirty = False
 
     def _fill(self) -> None:
         ws = self._ws
         ws.clear_entities()
-        quiet = self._quiet
-        self._waited = [s for s in self._subs if s not in quiet] if quiet else self._subs
-        for s in self._waited:
-            ws.add_subscription(s.handle)
-        for g in self._own_gcs:
-            ws.add_guard_condition(g.handle)
-        for t in self._tmrs:
-            ws.add_timer(t.handle)
+        if self._quiet_changed:
+            quiet = self._quiet
+            self._waited = [s for s in self._subs if s not in quiet] if quiet else self._subs
+            self._waited_handles = [s.handle for s in self._waited]
+            self._quiet_subs = [s for s in self._subs if s in quiet]
+            self._quiet_changed = False
+        add = ws.add_subscription
+        for h in self._waited_handles:
+            add(h)
+        for h in self._own_gc_handles:
+            ws.add_guard_condition(h)
+        for h in self._tmr_handles:
+            ws.add_timer(h)
 
     def _fill_cold(self) -> None:
         ws = self._cold_ws
@@ -177,7 +195,7 @@ class LeanExecutor(Executor):
     # ------------------------------------------------------------------ dispatch
     def _drain_quiet(self) -> None:
         try:
-            for sub in [s for s in self._subs if s in self._quiet]:
+            for sub in self._quiet_subs:
                 while True:
                     info = sub.handle.take_message(sub.msg_type, sub.raw)
                     if info is None:

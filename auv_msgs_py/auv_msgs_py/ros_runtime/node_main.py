@@ -12,10 +12,15 @@ SIGINT / SIGTERM stop the loop after the callback in progress, the node's ``fini
 Shutdown order (notes/ros_from_pip.md): executor shutdown, node destroyed, then rclpy.shutdown.
 Before spinning, the objects built at start are frozen out of the cyclic garbage collector
 (gc.freeze), so its full passes stay short during a run.
+
+Profiling: with ``AUV_NODE_PROFILE=DIR`` in the environment the spin loop runs under cProfile and
+its statistics go to ``DIR/<prog>.prof`` at exit (pstats format; for finding per-step overhead);
+``AUV_NODE_PROFILE_CPU=1`` as well: CPU time of the thread instead of wall time.
 """
 from __future__ import annotations
 
 import gc
+import os
 import signal
 import sys
 import traceback
@@ -62,6 +67,23 @@ def _user_args(argv: Sequence[str]) -> list[str]:
             break
         out.append(a)
     return out
+
+
+def _spin(executor: Any, prog: str) -> None:
+    """executor.spin(), under cProfile when AUV_NODE_PROFILE names a directory (see the module doc)."""
+    directory = os.environ.get("AUV_NODE_PROFILE", "")
+    if not directory:
+        executor.spin()
+        return
+    import cProfile
+    import time
+
+    profiler = cProfile.Profile(time.thread_time) if os.environ.get("AUV_NODE_PROFILE_CPU") else cProfile.Profile()
+    try:
+        profiler.runcall(executor.spin)
+    finally:
+        os.makedirs(directory, exist_ok=True)
+        profiler.dump_stats(os.path.join(directory, f"{prog}.prof"))
 
 
 def run_node(prog: str, doc: str, factory: Callable[[Any], Any], argv: Sequence[str] | None = None) -> int:
@@ -116,7 +138,7 @@ def run_node(prog: str, doc: str, factory: Callable[[Any], Any], argv: Sequence[
         gc.collect()
         gc.freeze()
         if not stop_signal["received"]:
-            executor.spin()
+            _spin(executor, prog)
         code = getattr(node, "exit_code", None) or EXIT_OK
     except ConfigError as exc:
         print(f"{prog}: configuration error: {exc}", file=sys.stderr)

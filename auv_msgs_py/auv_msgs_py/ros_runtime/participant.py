@@ -26,34 +26,52 @@ class BackpressureOutput:
     and then fails it ("cannot publish data"); a lockstep stream must neither lose that sample nor
     crash, so the write is retried until ``patience`` seconds have passed, then the node stops with
     exit code 3 naming the topic. Other attributes are the wrapped publisher's.
+
+    Serialized bytes (what the suite's nodes publish) go straight to the rclpy handle's
+    ``publish_raw``: rclpy's ``Publisher.publish`` (and a LifecyclePublisher's enabled-check
+    decorator) cost ~4 us of Python per message, on a controller that sends twelve per step. A
+    lifecycle publisher still publishes nothing while it is not activated, as rclpy's would.
     """
 
-    __slots__ = ("publisher", "patience")
+    __slots__ = ("publisher", "patience", "_raw", "_managed")
 
     def __init__(self, publisher: Any, patience: float) -> None:
+        global _RCLError
+        from rclpy._rclpy_pybind11 import RCLError
+
+        _RCLError = RCLError
         self.publisher = publisher
         self.patience = patience
+        self._raw = publisher.handle.publish_raw
+        self._managed = hasattr(publisher, "_enabled")  # a LifecyclePublisher
 
     def __getattr__(self, name: str) -> Any:
         return getattr(self.publisher, name)
 
     def publish(self, data: Any) -> None:
-        from rclpy._rclpy_pybind11 import RCLError
-
         try:
-            self.publisher.publish(data)
+            if data.__class__ is bytes:
+                if self._managed and not self.publisher._enabled:
+                    return
+                self._raw(data)
+            else:
+                self.publisher.publish(data)
             return
-        except RCLError:
+        except _RCLError:
             pass
         deadline = time.monotonic() + self.patience
         while time.monotonic() < deadline:
             try:
                 self.publisher.publish(data)
                 return
-            except RCLError:
+            except _RCLError:
                 continue  # each attempt already waited ~0.1 s inside DDS
         raise NodeExit(EXIT_LOCKSTEP_TIMEOUT, f"{self.publisher.topic_name}: a reader has taken nothing for "
                                               f"{self.patience:g} s (its queue is full); stopping")
+
+
+#: rclpy's RCLError (what a failed write raises), imported with the first output.
+_RCLError: type = RuntimeError
 
 
 class Participant:

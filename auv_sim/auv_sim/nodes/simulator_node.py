@@ -31,8 +31,8 @@ Lockstep protocol (step semantics of docs/dev/scenario_contract.md):
   1. start-up gate: publish nothing until odometry/true and /clock have their readers (counts
      above) and both subscriptions have a publisher; the peers subscribe to their inputs only after
      their own outputs are matched, so this gate opens when the whole graph is connected;
-  2. step k = 0 .. N: publish /clock t_k then odometry/true x_k (so everything of step k follows
-     /clock t_k); wait for the disturbance wrench
+  2. step k = 0 .. N: publish odometry/true x_k (the critical path) then /clock t_k (everything
+     the controller publishes for step k follows both); wait for the disturbance wrench
      stamped t_k and, when the controller runs at k (k % (control_period / dt) == 0) or k = N, for
      the controller's command of step k (the (k + 1)-th thruster_forces message: the controller
      publishes exactly one per step, held values between its evaluations); otherwise hold the last
@@ -234,16 +234,24 @@ class SimulatorNode:
     def _publish_sample(self) -> None:
         k = self.k
         t_ns = k * self.dt_ns
-        # /clock first: every message of step k is then published after /clock t_k (a recorder stamps
-        # header-less messages by the /clock before them), whatever the reference node's lead.
-        self.clock_pub.publish(encode_clock(t_ns))
+        if self.time_mode != "lockstep":
+            # /clock first: every message of step k is then published after /clock t_k (a recorder
+            # stamps header-less messages by the /clock before them), whatever the reference lead.
+            self.clock_pub.publish(encode_clock(t_ns))
+            self.odom_pub.publish(self.odom_encoder.encode(self.x, t_ns))
+            self._step_started = time.monotonic()
+            return
+        # lockstep: x_k first, it is on the critical path (noise -> controller -> command); /clock t_k
+        # feeds the reference and disturbance nodes, which run ahead (lead_steps), so it can follow.
+        # The recorder gives header-less messages their step by sequence pairing with the stamped
+        # thrust record, and uses x_k as well as /clock as its time reference (recorder_node.py).
         self.odom_pub.publish(self.odom_encoder.encode(self.x, t_ns))
+        self.clock_pub.publish(encode_clock(t_ns))
         self._step_started = time.monotonic()
-        if self.time_mode == "lockstep":
-            # an input this step does not wait for (already buffered, or a command on a hold step) is
-            # taken when the process wakes anyway instead of waking it (lean_executor.set_wakes)
-            self._executor.set_wakes(self.dist_sub, t_ns not in self._wrenches)
-            self._executor.set_wakes(self.cmd_sub, self._needs_command(k) and k not in self._commands)
+        # an input this step does not wait for (already buffered, or a command on a hold step) is
+        # taken when the process wakes anyway instead of waking it (lean_executor.set_wakes)
+        self._executor.set_wakes(self.dist_sub, t_ns not in self._wrenches)
+        self._executor.set_wakes(self.cmd_sub, self._needs_command(k) and k not in self._commands)
 
     def _integrate(self, k: int, tau_ext: np.ndarray) -> bool:
         """x_{k+1} from x_k (False and exit code 4 if it is not finite)."""
