@@ -2,17 +2,21 @@
 # README command 1, the main job: the paper's experiment set as the real node graph over DDS.
 #
 #   scripts/run_main.sh [--profile paper|default] [--quick] [--out DIR] [--scenarios "A B ..."]
-#                       [--controllers "lqr mrac mrafc"] [--transport ros|inprocess]
+#                       [--controllers "lqr mrac mrafc"] [--transport ros|inprocess] [--jobs N]
 #
 # For each scenario (ideal, wave disturbance and sensor noise on the spiral, and regulation) and
 # each controller (LQR, MRAC, MRAFC) it starts every node as its own process in lockstep
 # (scripts/launch_suite.sh), records the rosbag2 bag, then evaluates all bags offline with
 # `auv-evaluate --compare` and prints the tables next to the paper's. --quick runs 20 s of
 # simulated time per run instead of 125 s; --transport inprocess uses `auv-experiment run` (same
-# cores, same bags, no DDS). Creates .venv/ first if needed. Output: DIR (default out/main_<profile>).
+# cores, same bags, no DDS). --jobs N (default 2): N lanes of runs at once, scenarios dealt round
+# robin to the lanes, a lane's runs one after the other (runs of one scenario share DIR/SCENARIO,
+# so they never overlap); each graph has its own ROS domain. A lockstep graph is latency-bound
+# (~0.7 core), so two lanes nearly halve the time on 2 cores. Creates .venv/ first if needed.
+# Output: DIR (default out/main_<profile>); DIR/logs/lane<i>.log has each lane's launcher output.
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-profile="paper" quick=0 out="" transport="ros"
+profile="paper" quick=0 out="" transport="ros" jobs=2
 scenarios="paper_ideal paper_disturbance paper_noise paper_regulation"
 controllers="lqr mrac mrafc"
 while [ $# -gt 0 ]; do
@@ -23,12 +27,14 @@ while [ $# -gt 0 ]; do
         --scenarios) scenarios="${2:-}"; shift 2 ;;
         --controllers) controllers="${2:-}"; shift 2 ;;
         --transport) transport="${2:-}"; shift 2 ;;
-        -h|--help) sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+        --jobs) jobs="${2:-}"; shift 2 ;;
+        -h|--help) sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
         *) echo "run_main: unknown argument '$1' (see --help)" >&2; exit 2 ;;
     esac
 done
 case "$profile" in paper|default) ;; *) echo "run_main: --profile must be paper or default" >&2; exit 2 ;; esac
 case "$transport" in ros|inprocess) ;; *) echo "run_main: --transport must be ros or inprocess" >&2; exit 2 ;; esac
+[[ "$jobs" =~ ^[1-9][0-9]*$ ]] || { echo "run_main: --jobs must be a positive whole number" >&2; exit 2; }
 out="${out:-$repo/out/main_$profile}"
 
 env -u _ROS_WHEELS_BOOTSTRAP_COMPLETE "$repo/scripts/bootstrap_venv.sh"
@@ -48,22 +54,71 @@ duration_args=()
 read -r -a scenario_list <<< "$scenarios"
 read -r -a controller_list <<< "$controllers"
 total=$(( ${#scenario_list[@]} * ${#controller_list[@]} ))
-n=0
+[ "$jobs" -gt "${#scenario_list[@]}" ] && jobs=${#scenario_list[@]}
+[ "$jobs" -lt 1 ] && jobs=1
 start=$(date +%s)
-for scenario in "${scenario_list[@]}"; do
-    for controller in "${controller_list[@]}"; do
-        n=$((n + 1))
-        elapsed=$(( $(date +%s) - start ))
-        echo "run_main: [$n/$total] $scenario / $controller ($transport, profile $profile, ${elapsed}s elapsed)" >&2
-        if [ "$transport" = "ros" ]; then
-            "$repo/scripts/launch_suite.sh" --scenario "$scenario" --controller "$controller" \
-                --profile "$profile" --out "$out/$scenario" "${duration_args[@]}"
-        else
-            "$bin/auv-experiment" run --scenario "$scenario" --controller "$controller" \
-                --profile "$profile" --out "$out/$scenario" "${duration_args[@]}"
-        fi
+mkdir -p "$out/logs"
+done_file="$out/logs/runs_done"
+: > "$done_file"
+
+# run_lane I: the scenarios I, I + jobs, ... with every controller, one run after the other; stops at
+# the first failed run (its status is the lane's). Progress lines go to stderr, the launcher's
+# output to DIR/logs/lane<I>.log (and its last lines to stderr when a run fails).
+run_lane() {
+    local lane="$1" i scenario controller status log="$out/logs/lane$1.log"
+    for (( i = lane; i < ${#scenario_list[@]}; i += jobs )); do
+        scenario="${scenario_list[$i]}"
+        for controller in "${controller_list[@]}"; do
+            echo "run_main: lane $lane: $scenario / $controller ($transport, profile $profile," \
+                 "$(wc -l < "$done_file")/$total done, $(( $(date +%s) - start ))s elapsed)" >&2
+            status=0
+            if [ "$transport" = "ros" ]; then
+                "$repo/scripts/launch_suite.sh" --scenario "$scenario" --controller "$controller" \
+                    --profile "$profile" --out "$out/$scenario" "${duration_args[@]}" >> "$log" 2>&1 || status=$?
+            else
+                "$bin/auv-experiment" run --scenario "$scenario" --controller "$controller" \
+                    --profile "$profile" --out "$out/$scenario" "${duration_args[@]}" >> "$log" 2>&1 || status=$?
+            fi
+            if [ "$status" -ne 0 ]; then
+                tail -n 15 "$log" >&2
+                echo "run_main: $scenario / $controller failed (status $status; log $log)" >&2
+                return "$status"
+            fi
+            { grep -h "launch_suite: done in" "$log" || true; } | tail -n 1 | sed "s|^|run_main: lane $lane: |" >&2
+            echo "$scenario/$controller" >> "$done_file"
+        done
     done
+}
+
+lane_pids=()
+stop_lanes() {  # SIGTERM to the lanes still running: launch_suite stops its nodes and exits
+    local pid
+    for pid in "${lane_pids[@]}"; do
+        pkill -TERM -P "$pid" 2>/dev/null
+        kill -TERM "$pid" 2>/dev/null
+    done
+    wait 2>/dev/null
+}
+trap 'echo "run_main: interrupted: stopping the runs" >&2; stop_lanes; exit 130' INT TERM
+for (( lane = 0; lane < jobs; lane++ )); do
+    run_lane "$lane" &
+    lane_pids+=($!)
 done
+failed=0
+for pid in "${lane_pids[@]}"; do
+    if ! wait "$pid"; then
+        if [ "$failed" -eq 0 ]; then
+            failed=1
+            stop_lanes
+        fi
+    fi
+done
+trap - INT TERM
+if [ "$failed" -ne 0 ]; then
+    echo "run_main: a run failed; $(wc -l < "$done_file")/$total runs done, no report" >&2
+    exit 1
+fi
+echo "run_main: $total runs in $(( $(date +%s) - start ))s" >&2
 
 echo "run_main: evaluating the bags offline" >&2
 "$bin/auv-evaluate" "$out" --out "$out/report" --compare
