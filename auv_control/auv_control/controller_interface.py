@@ -67,11 +67,15 @@ class SaturatedAllocation:
 
 def check_inputs(x_meas: np.ndarray, eta_ref: np.ndarray, nu_ref: np.ndarray) -> None:
     """Reject wrongly shaped or non-finite inputs early (cheap: shapes and one finiteness sum)."""
-    if x_meas.shape != (12,) or eta_ref.shape != (6,) or nu_ref.shape != (6,):
+    if x_meas.shape != _SHAPE_12 or eta_ref.shape != _SHAPE_6 or nu_ref.shape != _SHAPE_6:
         raise ValueError(f"expected x_meas (12,), eta_ref (6,), nu_ref (6,); got {x_meas.shape}, "
                          f"{eta_ref.shape}, {nu_ref.shape}")
     if not math.isfinite(x_meas @ x_meas + eta_ref @ eta_ref + nu_ref @ nu_ref):
         raise ValueError("controller inputs contain NaN or inf")
+
+
+_SHAPE_12 = (12,)
+_SHAPE_6 = (6,)
 
 
 class Controller(abc.ABC):
@@ -83,6 +87,15 @@ class Controller(abc.ABC):
         self.vehicle = vehicle
         self.allocation = vehicle.allocation
         self.saturate = SaturatedAllocation(vehicle.allocation)
+        self._saturated: tuple[np.ndarray, tuple[np.ndarray, np.ndarray]] | None = None
+
+    def saturate_demand(self, tau_c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``saturate(tau_c)`` for a law that needs its achieved wrench inside ``_update`` (MRAC's
+        compensator): when ``_update`` returns this same array, ``update`` reuses the result
+        instead of allocating twice. ``tau_c`` must not be modified afterwards."""
+        result = self.saturate(tau_c)
+        self._saturated = (tau_c, result)
+        return result
 
     def reset(self, x0: np.ndarray) -> None:
         """Restart the law from state ``x0`` (12,); used at start and on a run-time switch."""
@@ -103,10 +116,16 @@ class Controller(abc.ABC):
         eta_ref = np.asarray(eta_ref, dtype=float)
         nu_ref = np.asarray(nu_ref, dtype=float)
         check_inputs(x_meas, eta_ref, nu_ref)
+        self._saturated = None
         tau_c, internals = self._update(float(t), x_meas, eta_ref, nu_ref,
                                         x_meas[:2] if heading_xy is None else heading_xy)
-        f, tau = self.saturate(tau_c)
-        return ControllerOutput(tau_c=tau_c, thrusts=f, tau=tau, internals=internals)
+        done = self._saturated
+        if done is not None and done[0] is tau_c:
+            f, tau = done[1]
+        else:
+            f, tau = self.saturate(tau_c)
+        self._saturated = None
+        return ControllerOutput(tau_c, f, tau, internals)
 
     @abc.abstractmethod
     def _reset(self, x0: np.ndarray) -> None: ...

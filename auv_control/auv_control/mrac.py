@@ -55,16 +55,20 @@ class MracConfig:
 
 class MracLaw:
     """The MRAC law's state and equations, independent of plant and allocation (also used by the
-    authors'-variant check on the linear plant)."""
+    authors'-variant check on the linear plant). The state arrays x_m, s, K_I are replaced on every
+    integration step, never written in place, so what an earlier step returned stays valid."""
 
     def __init__(self, config: MracConfig) -> None:
         self.config = config
         self.t_diag = config.adaptation_weights
         self.wn2 = config.wn ** 2
         self.two_zeta_wn = 2.0 * config.zeta * config.wn
+        self.dh = config.dh
+        self.tau_f = config.tau_f
         self.x_m = np.zeros(12)
         self.s = np.zeros(6)
         self.K_I = np.zeros((6, 24))
+        self._weighted: tuple[np.ndarray, np.ndarray] | None = None  # (rho, T rho) of the last output
 
     def reset(self, x0: np.ndarray) -> None:
         self.x_m = np.zeros(12)
@@ -72,22 +76,28 @@ class MracLaw:
         self.x_m[6:] = x0[6:]
         self.s = np.zeros(6)
         self.K_I = np.zeros((6, 24))
+        self._weighted = None
 
     def output(self, y: np.ndarray, u_m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(u, e, rho) from the measured output y = eta and the model input u_m."""
-        e = self.x_m[:6] - (y + self.config.dh * self.s)
-        rho = np.concatenate((e, self.x_m, u_m))
+        x_m = self.x_m
+        e = x_m[:6] - (y + self.dh * self.s)
+        rho = np.concatenate((e, x_m, u_m))
         w = rho * self.t_diag
+        self._weighted = (rho, w)
         u = self.K_I @ rho + e * float(w @ rho)  # (K_P + K_I) rho with K_P = e (T rho)^T
         return u, e, rho
 
     def derivatives(self, e: np.ndarray, rho: np.ndarray, u_m: np.ndarray,
                     u_comp: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(x_m', s', K_I') at the current state."""
-        eta_m, nu_m = self.x_m[:6], self.x_m[6:]
+        x_m = self.x_m
+        eta_m, nu_m = x_m[:6], x_m[6:]
         xm_dot = np.concatenate((nu_m, self.wn2 * (u_m - eta_m) - self.two_zeta_wn * nu_m))
-        s_dot = (u_comp - self.s) / self.config.tau_f
-        K_dot = np.outer(e, rho * self.t_diag)
+        s_dot = (u_comp - self.s) / self.tau_f
+        weighted = self._weighted
+        w = weighted[1] if weighted is not None and weighted[0] is rho else rho * self.t_diag
+        K_dot = np.multiply.outer(e, w)  # e (T rho)^T
         return xm_dot, s_dot, K_dot
 
     def integrate(self, h: float, d: tuple[np.ndarray, np.ndarray, np.ndarray]) -> None:
@@ -107,6 +117,8 @@ class MracController(Controller):
         self.law = MracLaw(self.config)
         self.clock = EulerClock(self.config.period, self.config.max_step)
         self._pending: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+        self._achieved = self.config.compensator_input == "achieved"
+        self._model_heading = self.config.heading_position == "model"
 
     def _reset(self, x0: np.ndarray) -> None:
         self.law.reset(x0)
@@ -116,18 +128,18 @@ class MracController(Controller):
     def _update(self, t: float, x_meas: np.ndarray, eta_ref: np.ndarray, nu_ref: np.ndarray,
                 heading_xy: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         h = self.clock.step(t)
-        if self._pending is not None and h > 0.0:
-            self.law.integrate(h, self._pending)
         law = self.law
-        xy = law.x_m[:2] if self.config.heading_position == "model" else heading_xy
-        x_ref = reference_state(eta_ref, nu_ref, self.config.reference, xy)
+        if self._pending is not None and h > 0.0:
+            law.integrate(h, self._pending)
+        x_m = law.x_m
+        x_ref = reference_state(eta_ref, nu_ref, self.config.reference,
+                                x_m[:2] if self._model_heading else heading_xy)
         u_m = x_ref[:6]
         u, e, rho = law.output(x_meas[:6], u_m)
-        if self.config.compensator_input == "achieved":
-            u_comp = self.saturate(u)[1]
-        else:
-            u_comp = u
+        u_comp = self.saturate_demand(u)[1] if self._achieved else u
         self._pending = law.derivatives(e, rho, u_m, u_comp)
-        internals = {"x_ref": x_ref, "x_m": law.x_m.copy(), "e": e, "s": law.s.copy(),
-                     "K_I_norm": np.array([math.sqrt(float(np.sum(law.K_I * law.K_I)))])}
+        k = law.K_I.reshape(144)
+        # x_m and s are replaced, never modified, by the next integration: no copies needed
+        internals = {"x_ref": x_ref, "x_m": x_m, "e": e, "s": law.s,
+                     "K_I_norm": np.array([math.sqrt(float(k @ k))])}
         return u, internals

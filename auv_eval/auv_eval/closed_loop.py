@@ -16,6 +16,8 @@ from typing import Any, Callable, Literal
 
 import numpy as np
 
+from auv_msgs_py.ros_runtime.wire_state import wire_angles, wire_state
+
 NoiseMode = Literal["sensor", "authors"]
 NS_PER_S = 1_000_000_000
 
@@ -26,7 +28,7 @@ class ClosedLoopResult:
 
     t: np.ndarray  # (n,) s
     x_true: np.ndarray  # (n, 12) state at t_k
-    x_meas: np.ndarray  # (n, 12) what the controller's feedback used
+    x_meas: np.ndarray  # (n, 12) the measured state as published (the controller decodes it, see run_closed_loop)
     eta_ref: np.ndarray  # (n, 6) reference sample as given by the guidance
     nu_ref: np.ndarray  # (n, 6)
     tau_c: np.ndarray  # (n, 6) demanded generalized force
@@ -93,14 +95,58 @@ def plant_step(plant: Any, x_true: np.ndarray, thrusts: np.ndarray, dt: float, t
     return plant.step(x_true, thrusts, dt, tau_ext=tau_ext, attitude_for_model=m.attitude_for_model)
 
 
+class OdometryRoundTrip:
+    """What the nodes of a lockstep DDS run read from the nav_msgs/Odometry messages between them
+    (ros_runtime.wire_state): angles through the quaternion and back, continued by each reader's
+    AngleContinuity started at the initial state, as the noise injector (true odometry) and the
+    controller (its feedback odometry) do; the reference as the controller reads it, its angles
+    continued from the reference's previous sample (equal to the node's reading while they do not
+    cross +-pi; the node wraps them there unless ``unwrap_reference`` is set)."""
+
+    def __init__(self, x0: np.ndarray, eta_ref0: np.ndarray) -> None:
+        from auv_msgs_py.ros_runtime.angle_continuity import AngleContinuity
+
+        start = [float(a) for a in x0[3:6]]
+        self.noise_reader = AngleContinuity(start)
+        self.controller_reader = AngleContinuity(start)
+        self.reference_reader = AngleContinuity([float(a) for a in eta_ref0[3:6]])
+
+    def true_for_noise(self, x: np.ndarray) -> np.ndarray:
+        """x_true as the noise injector decodes it from the true odometry."""
+        return wire_state(x, self.noise_reader)
+
+    def feedback(self, x_published: np.ndarray) -> np.ndarray:
+        """The controller's feedback decoded from the odometry that carries ``x_published``."""
+        return wire_state(x_published, self.controller_reader)
+
+    def reference(self, eta_ref: np.ndarray) -> np.ndarray:
+        """eta_ref (6,) as the controller decodes it from the reference odometry."""
+        e = eta_ref.tolist()  # wire_reference, then the continuity of eta[3:6]
+        e[3], e[4], e[5] = wire_angles(e[3], e[4], e[5])
+        return np.array(self.reference_reader.apply(e))
+
+
+def _all_finite(v: np.ndarray) -> bool:
+    """True when every entry is finite: 0 * v_i is 0 for finite entries, NaN for inf and NaN."""
+    return math.isfinite(v @ _ZEROS[v.shape[0]])
+
+
+_ZEROS = {n: np.zeros(n) for n in (6, 12)}
+
+
 def run_closed_loop(plant: Any, controller: Any, reference: Any, x0: np.ndarray, dt: float, n_steps: int,
                     disturbance: Any = None, noise: Any = None, noise_mode: NoiseMode = "sensor",
                     on_progress: Callable[[int, int], None] | None = None,
-                    reset_controller: bool = True) -> ClosedLoopResult:
+                    reset_controller: bool = True, odometry_round_trip: bool = True) -> ClosedLoopResult:
     """Run ``n_steps`` control steps from x0 (the paper profile: dt 0.005, n_steps 25 001 = all samples
     t_0 .. t_125). ``on_progress(k, n_steps)`` is called every 1000 steps and at the end. If the state
     or the controller's demand stops being finite (a diverged law), the run stops there: the logs are
-    truncated to the finite steps and ``diverged_at`` names the step."""
+    truncated to the finite steps and ``diverged_at`` names the step.
+
+    ``odometry_round_trip`` (default): the noise model and the controller see the states and the
+    reference as the nodes of a lockstep DDS run decode them from Odometry (OdometryRoundTrip), so
+    both runs compute the same numbers bit for bit; x_meas logs the measured state as published
+    (before the controller's decoding). False: they see the float states themselves."""
     if noise_mode not in ("sensor", "authors"):
         raise ValueError(f"noise_mode must be 'sensor' or 'authors', got {noise_mode!r}")
     if n_steps < 1:
@@ -113,43 +159,65 @@ def run_closed_loop(plant: Any, controller: Any, reference: Any, x0: np.ndarray,
     if reset_controller:
         controller.reset(x)
     n = n_steps
-    logs = {name: np.zeros((n, size)) for name, size in
-            (("x_true", 12), ("x_meas", 12), ("eta_ref", 6), ("nu_ref", 6), ("tau_c", 6),
-             ("thrusts", 6), ("tau", 6), ("tau_ext", 6))}
-    t_log = np.zeros(n)
+    t_log, x_true_log, x_meas_log = np.zeros(n), np.zeros((n, 12)), np.zeros((n, 12))
+    eta_log, nu_log, tau_c_log, f_log, tau_log, ext_log = (np.zeros((n, 6)) for _ in range(6))
     internals: dict[str, np.ndarray] = {}
+    recorders: list[tuple[str, np.ndarray]] = []
+    wire = OdometryRoundTrip(x, reference_sample(reference, 0)[0]) if odometry_round_trip else None
     last_meas: np.ndarray | None = None
     diverged_at: int | None = None
-    for k in range(n):
-        t = step_time(k, dt_ns)
-        if not np.isfinite(x).all():
-            diverged_at = k
-            break
-        m = measure(noise, k, x, noise_mode, last_meas)
-        last_meas = m.x_feedback if noise_mode == "sensor" else None
-        eta_ref, nu_ref = reference_sample(reference, k)
-        tau_ext = external_wrench(disturbance, k, dt_ns)
-        with np.errstate(over="ignore", invalid="ignore"):
-            out = control_step(controller, t, m, eta_ref, nu_ref)
-        if not np.isfinite(out.tau_c).all():
-            diverged_at = k
-            break
-        t_log[k] = t
-        logs["x_true"][k] = x
-        logs["x_meas"][k] = m.x_feedback
-        logs["eta_ref"][k] = eta_ref
-        logs["nu_ref"][k] = nu_ref
-        logs["tau_c"][k] = out.tau_c
-        logs["thrusts"][k] = out.thrusts
-        logs["tau"][k] = out.tau
-        logs["tau_ext"][k] = tau_ext
-        if k == 0:
-            internals = {key: np.zeros((n,) + np.shape(v)) for key, v in out.internals.items()}
-        for key, v in out.internals.items():
-            internals[key][k] = v
-        x = plant_step(plant, x, out.thrusts, dt_step, tau_ext, m)
-        if on_progress is not None and (k % 1000 == 0 or k == n - 1):
-            on_progress(k, n)
+    update = controller.update
+    with np.errstate(over="ignore", invalid="ignore"):
+        for k in range(n):
+            t = step_time(k, dt_ns)
+            if not _all_finite(x):
+                diverged_at = k
+                break
+            if wire is None:
+                m = measure(noise, k, x, noise_mode, last_meas)
+                x_published = m.x_feedback
+            elif noise is None:
+                m = Measurement(wire.feedback(x), None, None)
+                x_published = x
+            else:  # the noise injector measures the true state it decoded
+                seen = wire.true_for_noise(x)
+                if noise_mode == "sensor":
+                    x_published = measure(noise, k, seen, noise_mode, last_meas).x_feedback
+                    m = Measurement(wire.feedback(x_published), None, None)
+                else:  # the plant's model attitude comes from the simulator's own float state
+                    heading_xy = measure(noise, k, seen, noise_mode, None).heading_xy
+                    m = Measurement(wire.feedback(x), heading_xy, measure(noise, k, x, noise_mode, None).attitude_for_model)
+                    x_published = x
+            last_meas = x_published if noise_mode == "sensor" else None
+            eta_ref, nu_ref = reference_sample(reference, k)
+            tau_ext = external_wrench(disturbance, k, dt_ns)
+            out = update(t, m.x_feedback, eta_ref if wire is None else wire.reference(eta_ref), nu_ref,
+                         heading_xy=m.heading_xy)
+            tau_c = out.tau_c
+            if not _all_finite(tau_c):
+                diverged_at = k
+                break
+            t_log[k] = t
+            x_true_log[k] = x
+            x_meas_log[k] = x_published
+            eta_log[k] = eta_ref
+            nu_log[k] = nu_ref
+            tau_c_log[k] = tau_c
+            f_log[k] = out.thrusts
+            tau_log[k] = out.tau
+            if disturbance is not None:
+                ext_log[k] = tau_ext
+            if k == 0:
+                internals = {key: np.zeros((n,) + np.shape(v)) for key, v in out.internals.items()}
+                recorders = list(internals.items())
+            values = out.internals
+            for key, log in recorders:
+                log[k] = values[key]
+            x = plant_step(plant, x, out.thrusts, dt_step, tau_ext, m)
+            if on_progress is not None and (k % 1000 == 0 or k == n - 1):
+                on_progress(k, n)
+    logs = {"x_true": x_true_log, "x_meas": x_meas_log, "eta_ref": eta_log, "nu_ref": nu_log, "tau_c": tau_c_log,
+            "thrusts": f_log, "tau": tau_log, "tau_ext": ext_log}
     if diverged_at is not None:
         t_log = t_log[:diverged_at]
         logs = {key: v[:diverged_at] for key, v in logs.items()}

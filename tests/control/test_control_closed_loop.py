@@ -6,7 +6,7 @@ import numpy as np
 from auv_sim import PaperNoiseConfig, PaperSensorNoise, Plant, WavePulse, WavePulseConfig
 from auv_guidance import paper_initial_state, paper_spiral
 from auv_control.controller_factory import make_controller
-from auv_eval.closed_loop import run_closed_loop
+from auv_eval.closed_loop import OdometryRoundTrip, run_closed_loop
 
 
 def test_step_order(vehicle):
@@ -24,12 +24,37 @@ def test_step_order(vehicle):
         np.testing.assert_array_equal(res.eta_ref[k], ref.eta[k])
         nxt = plant.step(res.x_true[k], res.thrusts[k], 0.005, tau_ext=res.tau_ext[k])
         np.testing.assert_array_equal(nxt, res.x_true[k + 1] if k + 1 < n else res.x_final)
-    # same inputs through a fresh controller, one step at a time, give the logged command
+    # the same inputs through a fresh controller, one step at a time, give the logged command: the
+    # logged states and reference as a lockstep node decodes them from Odometry
     c2 = make_controller("mrafc", vehicle)
     c2.reset(paper_initial_state())
+    wire = OdometryRoundTrip(paper_initial_state(), res.eta_ref[0])
     for k in range(5):
-        out = c2.update(res.t[k], res.x_true[k], res.eta_ref[k], res.nu_ref[k])
+        out = c2.update(res.t[k], wire.feedback(res.x_meas[k]), wire.reference(res.eta_ref[k]), res.nu_ref[k])
         np.testing.assert_array_equal(out.tau_c, res.tau_c[k])
+    # without the round trip the controller sees the float states themselves
+    plain = run_closed_loop(Plant(vehicle, "euler"), make_controller("mrafc", vehicle), ref, paper_initial_state(),
+                            0.005, 5, disturbance=dist, odometry_round_trip=False)
+    c3 = make_controller("mrafc", vehicle)
+    c3.reset(paper_initial_state())
+    for k in range(5):
+        out = c3.update(plain.t[k], plain.x_true[k], plain.eta_ref[k], plain.nu_ref[k])
+        np.testing.assert_array_equal(out.tau_c, plain.tau_c[k])
+
+
+def test_round_trip_is_what_the_nodes_decode(vehicle):
+    """The runner's controller sees the Odometry reading of the true state: positions and velocities
+    exact, angles through the quaternion (a few ulps off, continued past +-pi, not wrapped)."""
+    x0 = paper_initial_state()
+    wire = OdometryRoundTrip(x0, np.array([0.0, 0.0, 0.0, 0.0, 0.0, np.pi]))
+    x = x0.copy()
+    x[3:6] = [0.01, -0.02, np.pi + 0.3]  # yaw past pi: the quaternion carries -pi + 0.3
+    got = wire.feedback(x)
+    np.testing.assert_array_equal(got[[0, 1, 2, 6, 7, 8, 9, 10, 11]], x[[0, 1, 2, 6, 7, 8, 9, 10, 11]])
+    np.testing.assert_allclose(got[3:6], x[3:6], rtol=0, atol=1e-14)
+    eta = wire.reference(np.array([1.0, 2.0, 3.0, 0.0, 0.0, np.pi + 0.2]))
+    np.testing.assert_array_equal(eta[:3], [1.0, 2.0, 3.0])
+    assert abs(eta[5] - (np.pi + 0.2)) < 1e-14
 
 
 def test_noise_modes(vehicle):

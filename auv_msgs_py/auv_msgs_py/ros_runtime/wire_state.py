@@ -22,14 +22,20 @@ def wire_angles(phi: float, theta: float, psi: float) -> tuple[float, float, flo
     return quat_to_euler_tuple(*euler_to_quat_tuple(phi, theta, psi))
 
 
+def _floats(values: Sequence[float] | np.ndarray) -> list[float]:
+    return values.tolist() if isinstance(values, np.ndarray) and values.dtype == np.float64 \
+        else [float(v) for v in values]
+
+
 def wire_reference(eta: Sequence[float]) -> np.ndarray:
     """eta_ref (6,) as the controller node reads it from the reference Odometry (no unwrapping)."""
-    e = [float(v) for v in eta]
-    return np.array([e[0], e[1], e[2], *wire_angles(e[3], e[4], e[5])], dtype=np.float64)
+    e = _floats(eta)
+    e[3], e[4], e[5] = quat_to_euler_tuple(*euler_to_quat_tuple(e[3], e[4], e[5]))
+    return np.array(e, dtype=np.float64)
 
 
 def wire_state(x: Sequence[float], continuity: AngleContinuity) -> np.ndarray:
     """x (12,) as a state-consuming node reads it: round-tripped angles continued by ``continuity``."""
-    s = [float(v) for v in x]
-    s[3], s[4], s[5] = wire_angles(s[3], s[4], s[5])
+    s = _floats(x)
+    s[3], s[4], s[5] = quat_to_euler_tuple(*euler_to_quat_tuple(s[3], s[4], s[5]))
     return np.array(continuity.apply(s), dtype=np.float64)
