@@ -4,11 +4,14 @@ Measures `auv-evaluate` as a user runs it (a fresh interpreter, with and without
 work in process (no interpreter start-up), a per-stage breakdown, and two baselines measured in the
 same run on the same bag: a naive per-message Python loop that deserializes every needed message with
 rosbags and converts it with auv_msgs_py.conversions, and auv_eval.bag_metrics.metrics_from_bag
-(others' module; rosbags AnyReader, every topic). Target: <= 5 s including figures.
+(in process; since issue 5 on the indexed + columnar path, before it rosbags AnyReader over every topic: ~11 s). Target: <= 5 s including figures.
 
   .venv/bin/python bench/bench_evaluate.py [--bag-dir DIR] [--repeat 3]
 
 ``--bag-dir`` reuses (or creates) DIR/paper_ideal/mrafc instead of recording into a temporary directory.
+Every timing is cold (the decoded-topic cache, evaluation/decoded_cache.py, switched off with
+AUV_EVAL_DECODED_CACHE=0) except the rows marked "cache warm": what the main job's final
+`auv-evaluate` costs after launch_suite's per-run metrics step has decoded the bag once.
 """
 from __future__ import annotations
 
@@ -27,8 +30,9 @@ REPO = Path(__file__).resolve().parents[1]
 TARGET_S = 5.0
 
 
-def child_env() -> dict[str, str]:
+def child_env(cache: bool = False) -> dict[str, str]:
     env = {k: v for k, v in os.environ.items() if k != "_ROS_WHEELS_BOOTSTRAP_COMPLETE"}
+    env["AUV_EVAL_DECODED_CACHE"] = "1" if cache else "0"
     env["PYTHONPATH"] = os.pathsep.join(str(REPO / p) for p in ("auv_msgs_py", "auv_sim", "auv_guidance",
                                                                   "auv_control", "auv_eval"))
     return env
@@ -56,9 +60,16 @@ def timed(fn: Callable[[], object], repeat: int) -> tuple[float, float, object]:
     return min(times), statistics.median(times), result
 
 
-def cli(run: Path, out: Path, *extra: str) -> None:
+def cli(run: Path, out: Path, *extra: str, cache: bool = False) -> None:
     subprocess.run([sys.executable, "-m", "auv_eval.evaluate_cli", str(run), "--out", str(out), "--quiet", *extra],
-                   check=True, env=child_env())
+                   check=True, env=child_env(cache))
+
+
+def metrics_cli(run: Path, out: Path, cache: bool = False) -> None:
+    """launch_suite.sh's per-run step: check the sample grid and write metrics.json from the bag."""
+    subprocess.run([sys.executable, "-m", "auv_eval.bag_reading", "metrics", "--check", "--bag", str(run / "bag"),
+                    "--scenario", str(run / "scenario.yaml"), "--out", str(out)],
+                   check=True, env=child_env(cache), stdout=subprocess.DEVNULL)
 
 
 def in_process(run: Path, out: Path, figures: bool) -> dict:
@@ -153,6 +164,7 @@ def main() -> int:
     ap.add_argument("--bag-dir", type=Path, default=None)
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
+    os.environ["AUV_EVAL_DECODED_CACHE"] = "0"  # in-process timings cold too
     tmp = tempfile.TemporaryDirectory(prefix="bench_evaluate_")
     base = args.bag_dir or Path(tmp.name)
     run = record(base)
@@ -164,6 +176,12 @@ def main() -> int:
     r = args.repeat
     cli_fig = timed(lambda: cli(run, out / "cli_fig"), r)
     cli_nofig = timed(lambda: cli(run, out / "cli_nofig", "--no-figures"), r)
+    per_run = timed(lambda: metrics_cli(run, out / "metrics_cold.json"), r)
+    import shutil
+
+    shutil.rmtree(run / ".bag.decoded", ignore_errors=True)
+    metrics_cli(run, out / "metrics_warmup.json", cache=True)  # the per-run step fills the cache ...
+    cli_warm = timed(lambda: cli(run, out / "cli_warm", cache=True), r)  # ... the final evaluation reuses it
     proc_nofig = timed(lambda: in_process(run, out / "proc_nofig", False), r)
     proc_fig = timed(lambda: in_process(run, out / "proc_fig", True), r)
     base_naive = timed(lambda: naive_baseline(run), 1)
@@ -179,10 +197,12 @@ def main() -> int:
     rows = [
         ("auv-evaluate CLI, with figures (fresh interpreter)", cli_fig),
         ("auv-evaluate CLI, --no-figures (fresh interpreter)", cli_nofig),
+        ("auv-evaluate CLI, with figures, cache warm", cli_warm),
+        ("per-run step: python -m auv_eval.bag_reading metrics --check", per_run),
         ("in process: load + metrics + report, with figures", proc_fig),
         ("in process: load + metrics + report, no figures", proc_nofig),
         ("baseline: naive rosbags per-message deserialize loop + RMS", base_naive),
-        ("baseline: auv_eval.bag_metrics.metrics_from_bag (AnyReader)", base_others),
+        ("bag_metrics.metrics_from_bag in process (indexed + columnar)", base_others),
     ]
     for name, (tmin, tmed, _) in rows:
         print(f"{name:62s} {tmin:7.2f} {tmed:9.2f}")

@@ -152,8 +152,9 @@ def read_run_arrays(path: str | os.PathLike[str], prefix: str = DEFAULT_PREFIX) 
 
     Reads only the topics in RUN_TOPIC_KEYS, through evaluation.bag_access (MCAP chunk/message indexes)
     and evaluation.message_arrays (columnar CDR decoding of fixed-layout messages, checked against
-    rosbags on the first and last message, per-message rosbags decoding otherwise). Same numbers as
-    converting each message with auv_msgs_py.conversions (NED/FRD as written).
+    rosbags on the first and last message, per-message rosbags decoding otherwise), keeping the
+    decoded topics next to the bag (evaluation.decoded_cache: the job's later auv-evaluate reuses
+    them). Same numbers as converting each message with auv_msgs_py.conversions (NED/FRD as written).
     """
     from .evaluation.bag_access import open_bag
     from .evaluation.input_errors import EvaluationInputError
@@ -168,26 +169,25 @@ def read_run_arrays(path: str | os.PathLike[str], prefix: str = DEFAULT_PREFIX) 
 
 def run_arrays_of(bag: Any, prefix: str = DEFAULT_PREFIX) -> RunArrays:
     """read_run_arrays on a bag already opened with evaluation.bag_access.open_bag (reads it; closes it)."""
+    from .evaluation.decoded_cache import decode_topics
     from .evaluation.input_errors import EvaluationInputError
-    from .evaluation.message_arrays import decode_topic
 
     name = {key: TOPICS[key].resolve(prefix) for key in RUN_TOPIC_KEYS}
-    try:
-        raw = bag.read([name[k] for k in RUN_TOPIC_KEYS])
-    except EvaluationInputError as exc:
-        raise ValueError(str(exc)) from None
-    finally:
-        bag.close()
     for key in ("odom_true", "odom_measured", "reference_state", "commanded_wrench", "disturbance_wrench",
                 "thruster_forces_stamped"):
-        if name[key] not in raw:
+        if name[key] not in bag.topics:
+            bag.close()
             raise ValueError(f"bag has no topic {name[key]}")
+    try:
+        arrays = decode_topics(bag, [name[k] for k in RUN_TOPIC_KEYS if k != "reference_path"])
+        raw = bag.read([name["reference_path"]])
+    except EvaluationInputError as exc:
+        raise ValueError(str(exc) if exc.path is not None else exc.problem) from None
+    finally:
+        bag.close()
 
     def decoded(key: str) -> Any:
-        try:
-            return decode_topic(name[key], raw[name[key]])
-        except EvaluationInputError as exc:
-            raise ValueError(exc.problem) from None
+        return arrays[name[key]]
 
     t_ns, x_true = _odometry(decoded("odom_true"))
     t_meas, x_meas = _odometry(decoded("odom_measured"))
@@ -201,7 +201,7 @@ def run_arrays_of(bag: Any, prefix: str = DEFAULT_PREFIX) -> RunArrays:
             raise ValueError(f"{what} stamps do not match odom_true stamps")
     labelled: dict[str, tuple[tuple[str, ...], NDArray[np.float64]]] = {}
     for key in LABELLED_KEYS:
-        if name[key] in raw:
+        if name[key] in arrays:
             t_l, labels, values = _joint_state(decoded(key), "position")
             if not np.array_equal(t_l, t_ns):
                 raise ValueError(f"{key} stamps do not match odom_true stamps")

@@ -180,10 +180,57 @@ def open_bag(path: str | os.PathLike[str]) -> OpenedBag:
     raise EvaluationInputError(p, f"cannot read the sqlite3 bag ({err})")
 
 
+def _fast_open(p: Path, meta: Path) -> OpenedBag | None:
+    """A closed single-file MCAP bag opened from metadata.yaml (libyaml) and the MCAP summary, without rosbags.
+
+    rosbags parses metadata.yaml with ruamel's pure-Python loader (~0.4 s for a suite bag, most of
+    the per-run metrics time). Used only when metadata.yaml names exactly one uncompressed MCAP CDR
+    file whose summary has the same topics and types; None otherwise (rosbags opens the bag as before).
+    ``read`` then takes the indexed path, which re-checks every count, or rosbags on any mismatch.
+    """
+    import yaml
+
+    from .mcap_index_reader import summary_topics
+
+    loader = getattr(yaml, "CSafeLoader", None)
+    if loader is None:
+        return None
+    try:
+        info = yaml.load(meta.read_text(), Loader=loader)["rosbag2_bagfile_information"]
+        if (info.get("storage_identifier") != "mcap" or info.get("compression_format")
+                or info.get("compression_mode") or not isinstance(info.get("version"), int)):
+            return None
+        rel = info.get("relative_file_paths") or []
+        if len(rel) != 1:
+            return None
+        storage = p / rel[0]
+        topics: dict[str, TopicInfo] = {}
+        for entry in info.get("topics_with_message_count") or []:
+            md = entry["topic_metadata"]
+            if md.get("serialization_format", "cdr") != "cdr":
+                return None
+            topic, msgtype, count = str(md["name"]), str(md["type"]), int(entry["message_count"])
+            prev = topics.get(topic)
+            if prev is not None and prev.msgtype != msgtype:
+                return None  # rosbags' path reports the two types
+            topics[topic] = TopicInfo(topic, msgtype, count + (prev.count if prev else 0))
+    except (OSError, KeyError, TypeError, ValueError, AttributeError, yaml.YAMLError):
+        return None
+    if storage.suffix != ".mcap" or not storage.is_file() or _first_bytes(storage, len(MCAP_MAGIC)) != MCAP_MAGIC:
+        return None
+    summary = summary_topics(storage)
+    if summary is None or summary != {t: i.msgtype for t, i in topics.items()}:
+        return None
+    return OpenedBag(p, (storage,), "mcap", "rosbags", topics, reader_path=p)
+
+
 def _open_directory(p: Path) -> OpenedBag:
     files = storage_files_in(p)
     meta = p / "metadata.yaml"
     if meta.exists():
+        fast = _fast_open(p, meta)
+        if fast is not None:
+            return fast
         topics, reader, err = _try_rosbags(p)
         if topics is not None:
             return OpenedBag(p, tuple(files), _kind_of(files), "rosbags", topics, reader_path=p, _reader=reader)

@@ -139,6 +139,19 @@ def _index_pairs(mm: mmap.mmap, offset: int, cid: int) -> NDArray[np.uint64] | N
     return np.frombuffer(mm, dtype="<u8", count=n_bytes // 8, offset=mi.pos).reshape(-1, 2)
 
 
+def summary_topics(path: Path) -> dict[str, str] | None:
+    """{topic: schema (message type) name} from the summary of a complete indexed MCAP file, or None."""
+    try:
+        with path.open("rb") as f, mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ) as mm:
+            parsed = _summary(mm)
+    except (OSError, ValueError, struct.error, IndexError, KeyError, UnicodeDecodeError):
+        return None
+    if parsed is None:
+        return None
+    schemas, channels, _ = parsed
+    return {topic: schemas.get(sid, "") for topic, sid in channels.values()}
+
+
 def read_indexed_times(path: Path, topics: Iterable[str] | None = None) -> dict[str, tuple[str, NDArray[np.int64]]] | None:
     """{topic: (message type, log times (ns) in file order)} from the message indexes alone (no chunk is read).
 
@@ -219,4 +232,4 @@ def _read(mm: mmap.mmap, wanted: set[str]) -> dict[str, RawTopic] | None:
     return out
 
 
-__all__ = ["read_indexed", "read_indexed_times"]
+__all__ = ["read_indexed", "read_indexed_times", "summary_topics"]

@@ -19,9 +19,10 @@ from auv_msgs_py import frames
 from auv_msgs_py.vector_layouts import THRUSTER_NAMES
 
 from .bag_access import OpenedBag, open_bag
+from .decoded_cache import decode_topics
 from .evaluation_metrics import is_piecewise_constant
 from .input_errors import EvaluationInputError
-from .message_arrays import TopicArrays, decode_topic, thruster_labels
+from .message_arrays import TopicArrays, thruster_labels
 from .run_data import RunData
 from .run_discovery import RunSource
 from .stamp_alignment import Alignment, align, sort_unique, take
@@ -194,8 +195,8 @@ def _load_run(source: RunSource, options: LoadOptions, progress: Progress | None
     bag = open_bag(source.bag)
     warnings.extend(bag.warnings)
     chosen = choose_topics(bag, options.selection, warnings, skipped)
-    raw = bag.read(chosen.values(), progress)
-    arrays = {role: decode_topic(topic, raw[topic], options.fast_decode) for role, topic in chosen.items()}
+    decoded = decode_topics(bag, chosen.values(), options.fast_decode, progress)
+    arrays = {role: decoded[topic] for role, topic in chosen.items()}
     for role, a in arrays.items():
         if a.dropped:
             warnings.append(f"{role}: {a.dropped} message(s) with a malformed stamp or size left out")
