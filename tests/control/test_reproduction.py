@@ -4,6 +4,13 @@ zero velocity reference, authors' heading, spiral generator at the authors' 0.12
 eta - eta_ref over all 25 001 samples, with eta_ref the reference the controller used (heading
 included) and angle errors wrapped to (-pi, pi]. Expected numbers are the published tables.
 
+The LQR and MRAC rows also depend on which neighbour the generator takes at the 250 samples where
+s_check sits exactly halfway between two grid points (0.61 mm per step on a 1 mm grid): advancing
+s_check by each step's time difference (``time_step_reference``) instead of by a constant v dt changes
+that choice at 132 of them, and with it the LQR Table I row lands on MODEL.md 6's stated deviations
+and the authors' linear MRAC on the printed MRAC rows (the MRAFC rows do not move). auv_guidance
+still uses the constant v dt (the test_product_reference_* xfail says when it changes).
+
 Tolerances are what a faithful implementation reaches: the MRAFC rows to the four printed decimals
 (every entry rounds to the published one; Table II theta read as 0.0177, see TABLE_II), the LQR
 Table II row within 15 %, the MRAC authors' linear variant within a few percent (MODEL.md 5.2).
@@ -14,7 +21,10 @@ import numpy as np
 import pytest
 
 from auv_sim import PaperNoiseConfig, PaperSensorNoise, Plant, WavePulse
-from auv_guidance import AUTHORS_SPIRAL_SPEED, paper_initial_state, paper_spiral
+from auv_guidance import AUTHORS_SPIRAL_SPEED, Reference, authors_heading, paper_initial_state, paper_spiral, \
+    spiral_waypoints
+from auv_guidance.reference import seconds_from_ns, time_grid_ns
+from auv_guidance.waypoint_trajectory import DEFAULT_GRID_STEP, arc_length_splines, grid_size, nearest_grid_index
 from auv_control.controller_factory import make_controller
 from auv_control.mrac import MracConfig
 from auv_control.mrac_linear_check import authors_linear_mrac
@@ -37,6 +47,27 @@ def paper_reference():
     return ref
 
 
+def time_step_reference() -> Reference:
+    """The paper spiral (8 segments, 0.122 m/s) with s_check advanced by v (t_{i+1} - t_i), t_i the
+    sample times in seconds from the integer-ns grid, instead of by the constant v dt: the reading of
+    MODEL.md 3 ("s_check advances by v(s) * dt each step") that MODEL.md 6's runs follow. Otherwise
+    the authors' generator as auv_guidance implements it: lookup before advance, nearest grid point
+    (first minimum), sample 0 repeats sample 1, psi = atan2(2.5 - x, y) at the sample. Velocities
+    are those of paper_reference() (the paper profile's controllers use a zero velocity reference)."""
+    base = paper_reference()
+    plan = spiral_waypoints(speed=AUTHORS_SPIRAL_SPEED[8])
+    splines = arc_length_splines(plan.position, plan.speed)
+    n = len(base.t)
+    steps = np.diff(seconds_from_ns(time_grid_ns(0.005, 125.0)))
+    s_check = np.concatenate([[0.0], np.cumsum(plan.speed * steps[:n - 2])])  # sample i+1 uses s_check[i]
+    index = nearest_grid_index(s_check, DEFAULT_GRID_STEP, grid_size(splines.length, DEFAULT_GRID_STEP))
+    pos = splines.position(np.concatenate([index[:1], index]) * DEFAULT_GRID_STEP)
+    eta = np.zeros((n, 6))
+    eta[:, :3] = pos
+    eta[:, 5] = authors_heading(pos[:, 0], pos[:, 1])
+    return Reference(t=base.t, eta=eta, nu=base.nu, nu_dot=base.nu_dot)
+
+
 def tracking_rms(res, wrap: bool = True) -> np.ndarray:
     e = res.x_true[:, :6] - res.internals["x_ref"][:, :6]
     if wrap:
@@ -44,8 +75,8 @@ def tracking_rms(res, wrap: bool = True) -> np.ndarray:
     return np.sqrt(np.mean(e ** 2, axis=0))
 
 
-def paper_run(vehicle, name, disturbance=None, noise=None, noise_mode="sensor"):
-    ref = paper_reference()
+def paper_run(vehicle, name, disturbance=None, noise=None, noise_mode="sensor", reference=None):
+    ref = paper_reference() if reference is None else reference
     return run_closed_loop(Plant(vehicle, "euler"), make_controller(name, vehicle), ref, paper_initial_state(),
                            0.005, len(ref.t), disturbance=disturbance, noise=noise, noise_mode=noise_mode)
 
@@ -89,17 +120,74 @@ def test_lqr_table_ii(vehicle):
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="Table I LQR is one realisation of a chaotic saturated loop: after it "
-                   "loses the spiral (~30 s) the outcome changes basin under sub-percent changes of K (K x 0.98: "
-                   "x 0.646 y 1.547 z 0.0114 phi 0.0120 theta 0.0025 psi 1.473, i.e. about MODEL.md's "
-                   "+6/-5/-1/+19/0/-2 %; K x 0.97, 0.985, 0.99, 1.00, 1.01, 1.02: x 0.89 to 3.7). Ours, K exact "
-                   "(accurate to 1e-13, test_lqr_table_i_run_is_insensitive_to_riccati_rounding): x 3.65 "
-                   "y 2.29. No reading of MODEL.md tried (inertia Mb variants, G, reference timing, heading "
-                   "position and wrapping, ARE solver, command delay) moves it into MODEL.md's basin")
+                   "loses the spiral (~30 s) the outcome changes basin under changes of the reference at the "
+                   "250 half-grid ties of the generator (or of K by 1 %). With the constant-v-dt schedule: x 3.65 "
+                   "y 2.29 (K x 0.98 would give MODEL.md's basin). With the time-step schedule MODEL.md 6 follows "
+                   "(test_lqr_table_i_with_time_step_schedule) every axis but phi is within 6 %, phi +19 % "
+                   "(MODEL.md 6 states the same +19 %), so this 15 % test stays xfail either way")
 def test_lqr_table_i(vehicle):
     res = paper_run(vehicle, "lqr")
     rms = tracking_rms(res)
     rms[5] = tracking_rms(res, wrap=False)[5]
     np.testing.assert_allclose(rms, TABLE_I["lqr"], rtol=0.15)
+
+
+# MODEL.md 6: "a faithful implementation (scipy ARE) lands at about x +6 %, y -5 %, z -1 %, phi +19 %,
+# theta 0 %, psi -2 % from Table I"
+MODEL_LQR_TABLE_I_DEVIATION = np.array([0.06, -0.05, -0.01, 0.19, 0.0, -0.02])
+
+
+@pytest.mark.slow
+def test_time_step_schedule_changes_only_half_grid_ties():
+    """Sample k >= 2 sits at s ~= 0.00061 (k - 1) m; in exact arithmetic that is halfway between two
+    1 mm grid points when 61 (k - 1) = 50 mod 100, 250 times in the run. The two schedules may pick
+    different neighbours there (one grid step apart) and nowhere else."""
+    old, new = paper_reference(), time_step_reference()
+    k = np.arange(len(old.t))
+    tie = (k >= 2) & ((61 * (k - 1)) % 100 == 50)
+    assert tie.sum() == 250
+    moved = np.any(old.eta != new.eta, axis=1)
+    assert moved.any() and not np.any(moved & ~tie)
+    step = np.linalg.norm(old.eta[moved, :2] - new.eta[moved, :2], axis=1)
+    np.testing.assert_allclose(step, DEFAULT_GRID_STEP, rtol=0.1)  # one grid step of s; |dp/ds| is 1.00-1.08
+
+
+@pytest.mark.slow
+def test_lqr_table_i_with_time_step_schedule(vehicle):
+    """With s_check advanced by each step's time difference, our LQR lands on MODEL.md 6's stated
+    deviations from Table I, every axis within 1 percentage point (psi unwrapped, as the authors)."""
+    res = paper_run(vehicle, "lqr", reference=time_step_reference())
+    rms = tracking_rms(res)
+    rms[5] = tracking_rms(res, wrap=False)[5]
+    deviation = rms / np.array(TABLE_I["lqr"]) - 1.0
+    np.testing.assert_allclose(deviation, MODEL_LQR_TABLE_I_DEVIATION, rtol=0, atol=0.01)
+
+
+@pytest.mark.slow
+def test_lqr_table_ii_with_time_step_schedule(vehicle):
+    """MODEL.md 6: within -4 %..+7 % of Table II (ours: theta +7.2 %, the others within 3 %)."""
+    res = paper_run(vehicle, "lqr", disturbance=WavePulse(), reference=time_step_reference())
+    rms = tracking_rms(res)
+    rms[5] = tracking_rms(res, wrap=False)[5]
+    np.testing.assert_allclose(rms, TABLE_II["lqr"], rtol=0.08)
+
+
+@pytest.mark.slow
+def test_mrafc_tables_i_ii_with_time_step_schedule(vehicle):
+    """The MRAFC does not see the tie choices: both tables still to the four printed decimals."""
+    ref = time_step_reference()
+    np.testing.assert_allclose(tracking_rms(paper_run(vehicle, "mrafc", reference=ref)), TABLE_I["mrafc"],
+                               rtol=0, atol=FOURTH_DECIMAL)
+    np.testing.assert_allclose(tracking_rms(paper_run(vehicle, "mrafc", disturbance=WavePulse(), reference=ref)),
+                               TABLE_II["mrafc"], rtol=0, atol=FOURTH_DECIMAL)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="auv_guidance still advances s_check by the constant v dt; when it "
+                   "advances by each step's time difference this passes: then drop this marker, use "
+                   "paper_reference() in the *_with_time_step_schedule tests and regenerate docs/reproduction.md")
+def test_product_reference_uses_time_step_schedule():
+    np.testing.assert_array_equal(paper_reference().eta, time_step_reference().eta)
 
 
 @pytest.mark.slow
@@ -137,27 +225,45 @@ def test_mrac_loses_spiral_on_nonlinear_plant(vehicle):
 
 
 # ---------------------------------------------------------------- MRAC, the authors' linear variant
-def linear_mrac_rms(vehicle, models, **kw) -> np.ndarray:
-    out = authors_linear_mrac(models, vehicle.allocation, paper_reference().eta, 0.005, paper_initial_state(), **kw)
+def linear_mrac_rms(vehicle, models, reference=None, **kw) -> np.ndarray:
+    ref = time_step_reference() if reference is None else reference
+    out = authors_linear_mrac(models, vehicle.allocation, ref.eta, 0.005, paper_initial_state(), **kw)
     return out["rms_e"]
 
 
 @pytest.mark.slow
 def test_mrac_authors_variant_table_ii(vehicle, models):
     """The wave (0.4 on all axes; roll authority 2 x 1.75 N x 0.04 m = 0.14 N m) drives the linear
-    plant's undamped roll out of reach and the law diverges in x, y, phi, psi: ours 5.460 2.618
-    0.00117 1.258 0.0109 3.747 vs 5.4224 2.6114 0.0012 1.2548 0.0108 3.7446."""
+    plant's undamped roll out of reach and the law diverges in x, y, phi, psi: ours 5.42239 2.61143
+    0.00114 1.25485 0.01085 3.74461 vs 5.4224 2.6114 0.0012 1.2548 0.0108 3.7446, every entry within
+    one unit of its last printed digit but z, printed with two significant digits, which moves by
+    ~5 % with the rounding order of the compensator update (1.197e-3 with s + dt (u - s) / tau_f
+    evaluated left to right)."""
     rms = linear_mrac_rms(vehicle, models, tau_ext=WavePulse().wrench)
-    np.testing.assert_allclose(rms, TABLE_II["mrac"], rtol=0.05)  # z moves ~1 % with rounding order
+    paper = np.array(TABLE_II["mrac"])
+    np.testing.assert_allclose(rms[[0, 1, 3, 4, 5]], paper[[0, 1, 3, 4, 5]], rtol=0, atol=1e-4)
+    np.testing.assert_allclose(rms[2], paper[2], rtol=0.1)
 
 
 @pytest.mark.slow
 def test_mrac_authors_variant_table_i(vehicle, models):
-    """Ideal: e is dominated by the start transient and by the chattering of the u -> s -> e loop in
-    the last seconds (Fig. 4). Ours 2.43e-4 1.51e-4 2.67e-4 5.8e-6 1.93e-5 7.20e-5, 3-7 % below the
-    published row (not reproduced to four digits; the late chatter amplifies 0.1 %-level details)."""
+    """Ideal: e is dominated by the start transient (x) and by the chattering of the u -> s -> e loop in
+    the last ~3 s (Fig. 4; y, phi, theta). Ours 2.49391e-4 1.62385e-4 2.83124e-4 6.157e-6 2.0460e-5
+    7.4514e-5: every entry rounds to the published one (printed to 1e-7)."""
     rms = linear_mrac_rms(vehicle, models)
-    np.testing.assert_allclose(rms, TABLE_I["mrac"], rtol=0.08)
+    np.testing.assert_allclose(rms, TABLE_I["mrac"], rtol=0, atol=0.5e-7)
+
+
+@pytest.mark.slow
+def test_mrac_authors_variant_table_i_needs_both_readings(vehicle, models):
+    """Either reading alone leaves the chatter-dominated entries off: the K_I step deferred to the
+    next call (time-step schedule) gives phi -15 %, and the constant-v-dt schedule (K_I before the
+    output) gives theta 2.3x."""
+    paper = np.array(TABLE_I["mrac"])
+    deferred = linear_mrac_rms(vehicle, models, gain_update="deferred")
+    assert np.abs(deferred / paper - 1).max() > 0.1
+    old_schedule = linear_mrac_rms(vehicle, models, reference=paper_reference())
+    assert np.abs(old_schedule / paper - 1).max() > 1.0
 
 
 @pytest.mark.slow
@@ -177,6 +283,6 @@ def test_mrac_authors_variant_needs_the_saturated_compensator_input(vehicle, mod
 @pytest.mark.slow
 def test_mrac_authors_variant_needs_the_compensator_with_the_plant(vehicle, models):
     """Advancing the compensator with the law's states (u of step k) instead of with the plant (u of
-    step k-1) removes the late chatter: phi, theta fall to 3-5 % of the published Table I values."""
+    step k-1) removes the late chatter: phi, theta fall to a few percent of the published Table I values."""
     rms = linear_mrac_rms(vehicle, models, compensator_with_plant=False)
     assert np.all(rms[3:5] < 0.1 * np.array(TABLE_I["mrac"])[3:5])
