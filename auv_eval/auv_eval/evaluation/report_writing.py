@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import json
 import math
+import multiprocessing
+import os
 from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
@@ -35,6 +37,56 @@ def prepare_output(out: Path) -> None:
     out.mkdir(parents=True, exist_ok=True)
 
 
+#: Worker processes drawing the figures of different scenarios at once (default: one per CPU, at most 4);
+#: matplotlib is single-threaded and a scenario's figure set costs ~2 s of CPU.
+FIGURE_JOBS_ENV = "AUV_EVAL_FIGURE_JOBS"
+_WORK: list[tuple[str, list[RunData], list[dict[str, Any]]]] = []
+
+
+def figure_jobs(n_scenarios: int) -> int:
+    """How many processes draw figures: $AUV_EVAL_FIGURE_JOBS, else min(CPUs, 4), never more than scenarios."""
+    raw = os.environ.get(FIGURE_JOBS_ENV, "")
+    jobs = int(raw) if raw.isdigit() and int(raw) > 0 else min(os.cpu_count() or 1, 4)
+    return max(1, min(jobs, n_scenarios))
+
+
+def _draw_one(i: int, fig_dir: Path) -> tuple[dict[str, str], list[str]]:
+    from .figures import scenario_figures
+
+    scenario, runs, metrics = _WORK[i]
+    return scenario_figures(scenario, runs, metrics, fig_dir)
+
+
+def _draw_all(work: list[tuple[str, list[RunData], list[dict[str, Any]]]], fig_dir: Path,
+              on_scenario: Callable[[str, int, int], None] | None) -> list[tuple[str, tuple[dict[str, str], list[str]]]]:
+    """Figure sets of every scenario, in ``work`` order; scenarios drawn in parallel forked processes
+    (they inherit the runs: nothing is pickled but the file names coming back), sequentially when one
+    process is asked for or fork is unavailable."""
+    global _WORK
+    jobs = figure_jobs(len(work))
+    _WORK = work
+    try:
+        if jobs > 1 and "fork" in multiprocessing.get_all_start_methods():
+            from concurrent.futures import ProcessPoolExecutor
+
+            with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("fork")) as pool:
+                futures = [pool.submit(_draw_one, i, fig_dir) for i in range(len(work))]
+                results = []
+                for i, fut in enumerate(futures):
+                    results.append((work[i][0], fut.result()))
+                    if on_scenario is not None:
+                        on_scenario(work[i][0], i + 1, len(work))
+                return results
+        results = []
+        for i in range(len(work)):
+            if on_scenario is not None:
+                on_scenario(work[i][0], i + 1, len(work))
+            results.append((work[i][0], _draw_one(i, fig_dir)))
+        return results
+    finally:
+        _WORK = []
+
+
 def write_report(
     out: Path,
     entries: Sequence[dict[str, Any]],
@@ -57,15 +109,12 @@ def write_report(
         for run, entry in zip(runs, entries):
             by_scenario.setdefault(run.scenario, []).append((run, entry))
         grouped = group_by_scenario(entries)
-        for i, scenario in enumerate(grouped):
-            if on_scenario is not None:
-                on_scenario(scenario, i + 1, len(grouped))
+        work: list[tuple[str, list[RunData], list[dict[str, Any]]]] = []
+        for scenario in grouped:
             order = {id(e): k for k, e in enumerate(grouped[scenario])}
             pairs = sorted(by_scenario[scenario], key=lambda p: order[id(p[1])])
-            from .figures import scenario_figures
-
-            written, fig_notes = scenario_figures(scenario, [p[0] for p in pairs], [p[1]["metrics"] for p in pairs],
-                                                  fig_dir)
+            work.append((scenario, [p[0] for p in pairs], [p[1]["metrics"] for p in pairs]))
+        for scenario, (written, fig_notes) in _draw_all(work, fig_dir, on_scenario):
             figure_index[scenario] = written
             notes += fig_notes
     else:
@@ -93,4 +142,4 @@ def write_report(
             "figures": {s: {k: str(out / v) for k, v in f.items()} for s, f in figure_index.items()}}
 
 
-__all__ = ["FIGURE_DIR", "json_ready", "prepare_output", "write_report"]
+__all__ = ["FIGURE_DIR", "FIGURE_JOBS_ENV", "figure_jobs", "json_ready", "prepare_output", "write_report"]
