@@ -282,10 +282,13 @@ def build_report(runs: Runs, extras: dict[str, Any], linear: dict[str, np.ndarra
         "- Table I, paper profile: "
         + ", ".join(f"{a} {_pct(lq['rms'][a], p)}" for a, p in zip(AXES, PAPER["I"]["lqr"]))
         + f" (psi unwrapped {_pct(lq['rms_unwrapped']['psi'], PAPER['I']['lqr'][5])}). MODEL.md expects a faithful "
-        "scipy-ARE implementation to land at about x +6 %, y -5 %, z -1 %, phi +19 %, theta 0 %, psi -2 %; our "
-        "Euler run loses the spiral on a different path (z and psi agree, x and y do not). The table below shows "
-        "why we do not read this as a wrong law: the identical law and loop land within a few percent of the "
-        "published row on every axis when only the integrator and the generator speed change.",
+        "scipy-ARE implementation to land at about x +6 %, y -5 %, z -1 %, phi +19 %, theta 0 %, psi -2 %. Where "
+        "the vehicle goes after it loses the spiral is decided by the reference generator's choice at the 250 "
+        "samples where s_check lies exactly halfway between two grid points (0.61 mm per step on the 1 mm grid): "
+        "advancing s_check by each step's time difference v (t_{i+1} - t_i), the reading MODEL.md 6's runs follow, "
+        "instead of by the constant v dt picks the other neighbour at 132 of them, and with it this loop lands on "
+        "MODEL.md's deviations on every axis (tests/control/test_reproduction.py::"
+        "test_lqr_table_i_with_time_step_schedule); with the constant v dt it loses the path elsewhere.",
         "- Sensitivity of the same law on the same spiral (paper profile, Table I scenario; psi unwrapped as "
         "the authors):",
         "",
@@ -301,10 +304,11 @@ def build_report(runs: Runs, extras: dict[str, Any], linear: dict[str, np.ndarra
         "details at the 1e-3 level (integrator, the 0.4 % difference between the generator speeds 0.122 and "
         "0.12246 m/s). One of these variants lands within a few percent of the published row on every axis, "
         "the others lose the path elsewhere and differ by up to several hundred percent in x. The published row "
-        "is therefore one realisation of a chaotic loop, not a number to match; it also came from a slightly "
-        "different Riccati solution (MODEL.md 5.1: a 0.13 % change in K moves x RMS by about 1.2 % when the "
-        "loop does not switch branch). The paper profile keeps the authors' Euler and 0.122 m/s, which fit the "
-        "MRAFC to four digits; the law is never tuned toward the paper's LQR row.",
+        "is therefore one realisation of a chaotic loop, not a number to match. Our Riccati solution is accurate "
+        "to rounding (a Newton-Kleinman step moves K by 3e-14 of max |K|) and a 1e-12 change of K moves no RMS by "
+        "more than 1e-7, so between two scipy-ARE implementations it is the reference ties, not the ARE solve, "
+        "that decide the row. The paper profile keeps the authors' Euler and 0.122 m/s, which fit the MRAFC to "
+        "four digits; the law is never tuned toward the paper's LQR row.",
         "- Table II, paper profile: "
         + ", ".join(f"{a} {_pct(lq2['rms'][a], p)}" for a, p in zip(AXES, PAPER["II"]["lqr"]))
         + f" (psi unwrapped {_pct(lq2['rms_unwrapped']['psi'], PAPER['II']['lqr'][5])}: the authors' unwrapped "
@@ -332,12 +336,15 @@ def build_report(runs: Runs, extras: dict[str, Any], linear: dict[str, np.ndarra
         L.append(_row("  difference", [_pct(v, p) for v, p in zip(linear[table], PAPER[table]["mrac"])]))
     L += [
         "",
-        "  Two readings of MODEL.md 5.2 make this variant follow the paper: the compensator is driven by the "
-        "saturated u (the authors saturate inside each controller, MODEL.md 2), and it is advanced with the plant "
-        "by the u of step k-1 (it is part of the augmented plant, eq. 29). Table II then lands within 3 % on every "
-        "axis; Table I within 3-7 % (the loop starts to chatter late in the run, the paper's Fig. 4 remark, and that "
-        "chatter amplifies 0.1 %-level details, so four digits were not reached); Table III differs more because "
-        "our noise draws are not MATLAB's randn sequence.",
+        "  Three readings of MODEL.md 5.2 make this variant follow the paper: the compensator is driven by the "
+        "saturated u (the authors saturate inside each controller, MODEL.md 2), it is advanced with the plant by "
+        "the u of step k-1 (it is part of the augmented plant, eq. 29), and K_I is advanced by e_k rho_k before "
+        "u_k is formed. The loop starts to chatter in the last ~3 s (the paper's Fig. 4 remark) and that chatter "
+        "depends on the reference generator's half-grid ties (see the LQR above): with s_check advanced by each "
+        "step's time difference every entry of the MRAC rows of Tables I and II rounds to the published value "
+        "(Table II z, printed with two significant digits, within 10 %; tests/control/test_reproduction.py), with "
+        "the constant v dt Table I theta is off by more than 2x. Table III differs more because our noise draws are not "
+        "MATLAB's randn sequence.",
         "",
     ]
     # default profile
