@@ -54,3 +54,25 @@ def test_lead_publishes_the_next_step_ahead(start_node, peer, scenario) -> None:
         peer.spin_until(lambda: len(got) == k + 2, 10.0, f"the wrench of step {k + 1}")
     assert [conv.header_stamp_ns(m) for m in got] == [k * DT_NS for k in range(n + 1)]
     assert wait_exit(node, peer) == 0  # step N published at /clock t_(N-1)
+
+
+@pytest.mark.parametrize("poll_period", [0.0, 0.003])
+def test_a_long_lead_paced_by_a_lockstep_simulator_delivers_every_step_in_order(start_node, peer, scenario,
+                                                                               poll_period: float) -> None:
+    """lead_steps 8 (the default) with and without timed /clock polls (lead_pacing): a peer that, like the
+    simulator, publishes /clock t_k as soon as it holds the wrench of step k gets every wrench once, in order."""
+    n = 400
+    node = start_node("auv_sim.nodes.disturbance_node",
+                      scenario_file=scenario(name="paper_disturbance", duration=n * DT_NS * 1e-9),
+                      poll_period=poll_period)
+    got: list[WrenchStamped] = []
+    peer.node.create_subscription(WrenchStamped, "/auv/disturbance/wrench", got.append, lockstep_qos())
+    clock = peer.node.create_publisher(Clock, "/clock", topic_qos("clock", "lockstep"))
+    wait_readers(peer, clock)
+    peer.spin_until(lambda: len(got) == 8, 10.0, "the wrenches of steps 0 .. 7 before any /clock")
+    for k in range(n - 7):
+        peer.spin_until(lambda: len(got) >= k + 1, 10.0, f"the wrench of step {k}")
+        clock.publish(conv.ns_to_clock(k * DT_NS))
+    peer.spin_until(lambda: len(got) == n + 1, 10.0, "the wrench of step N")
+    assert [conv.header_stamp_ns(m) for m in got] == [k * DT_NS for k in range(n + 1)]
+    assert wait_exit(node, peer) == 0

@@ -39,7 +39,7 @@ def _drive(start_node, peer, scenario_file, n: int, lead: int = 1) -> tuple[list
     return refs, code
 
 
-@pytest.mark.parametrize("lead", [0, 1])
+@pytest.mark.parametrize("lead", [0, 1, 8])
 def test_spiral_reference_per_clock_and_latched_path(start_node, peer, scenario, lead: int) -> None:
     n = 12
     path_file = scenario(name="paper_ideal", duration=n * DT_NS * 1e-9)

@@ -10,11 +10,13 @@ end (the in-process runner's rule).
 Parameters: scenario_file (required), topic_prefix ('/auv'), wait_for_recorder (false),
 startup_timeout (30.0 s), step_timeout (unused here), time_mode ('' = the scenario's),
 path_max_poses (int, 1000): poses in the path message (subsampled, first and last kept; the
-runner's bag uses 1000), lead_steps (int, 1): lockstep only, publish sample k + lead_steps on
-/clock t_k (samples 0 .. lead_steps - 1 as soon as the gate opens), so the controller has the
-reference of a step before its measurement arrives (takes the reference off the critical path;
-measured here: ~+30 % lockstep steps/s of the five-node graph); 0 answers each /clock t_k with
-sample k.
+runner's bag uses 1000), lead_steps (int, 8, at most 9): lockstep only, publish sample k +
+lead_steps on /clock t_k (samples 0 .. lead_steps - 1 as soon as the gate opens), so the controller
+has the reference of a step before its measurement arrives (takes the reference off the critical
+path; measured here: ~+30 % lockstep steps/s of the five-node graph with a lead of 1); 0 answers
+each /clock t_k with sample k. poll_period (double, 0.003 s): with lead_steps >= 2, /clock is taken
+every poll_period instead of waking the node for each message while the lead lasts that long
+(auv_msgs_py.ros_runtime.lead_pacing); 0 = wake for every /clock.
 
 frame_convention (NED | ENU, default NED): the convention of the reference and the path (REP-103
 frames odom_ned + base_link_frd, or odom + base_link).
@@ -40,6 +42,7 @@ import numpy as np
 from auv_msgs_py import conversions as conv
 from auv_msgs_py.config_loading import ConfigError, build_dataclass
 from auv_msgs_py.ros_runtime.cdr_codecs import OdometryEncoder, decode_clock_ns
+from auv_msgs_py.ros_runtime.lead_pacing import LeadPacing
 from auv_msgs_py.ros_runtime.lockstep_gate import PublisherReaders
 from auv_msgs_py.ros_runtime.node_main import EXIT_OK, run_node
 from auv_msgs_py.ros_runtime.participant import Participant
@@ -58,6 +61,12 @@ from ..guidance_config import RegulationSpec, SpiralSpec, build_reference
 from ..reference import Reference
 
 NODE_NAME = "guidance"
+#: Samples published ahead of /clock (lockstep); at most MAX_LEAD_STEPS, as the readers (lockstep
+#: QoS: keep last 10) must hold every sample not yet taken: samples k .. k + lead.
+DEFAULT_LEAD_STEPS = 8
+MAX_LEAD_STEPS = 9
+#: s between timed takes of /clock while the lead lasts (lead_pacing.py).
+DEFAULT_POLL_PERIOD_S = 0.003
 TRAJECTORY_KINDS: tuple[str, ...] = ("spiral", "regulation")
 #: Poses of the path message by default (auv_eval's bag writer: PATH_MAX_POSES).
 DEFAULT_PATH_MAX_POSES = 1000
@@ -125,9 +134,16 @@ class ReferenceNode:
         if mode not in ("lockstep", "realtime"):
             raise ConfigError("time_mode", f"must be 'lockstep', 'realtime' or '', got {mode!r}")
         max_poses = declare_typed(node, "path_max_poses", DEFAULT_PATH_MAX_POSES, "poses in the path message", True)
-        lead = declare_typed(node, "lead_steps", 1, "lockstep: publish sample k + lead_steps on /clock t_k", True)
-        if lead < 0:
-            raise ConfigError("lead_steps", f"must be >= 0, got {lead}")
+        lead = declare_typed(node, "lead_steps", DEFAULT_LEAD_STEPS, "lockstep: publish sample k + lead_steps on /clock t_k", True)
+        if not 0 <= lead <= MAX_LEAD_STEPS:
+            raise ConfigError("lead_steps", f"must be in [0, {MAX_LEAD_STEPS}] (the readers keep the last "
+                                            f"{MAX_LEAD_STEPS + 1} samples), got {lead}")
+        self.poll_period = declare_typed(node, "poll_period", DEFAULT_POLL_PERIOD_S,
+                                         "lockstep, lead_steps >= 2: take /clock every poll_period s while the "
+                                         "lead lasts that long (0 = wake for every /clock)", True)
+        if not self.poll_period >= 0.0:
+            raise ConfigError("poll_period", f"must be >= 0, got {self.poll_period!r}")
+        self.pacing: LeadPacing | None = None
         self.lead = lead if mode == "lockstep" else 0
         self._next = 0  # next sample to publish (lead > 0)
         if max_poses < 2:
@@ -146,6 +162,7 @@ class ReferenceNode:
                                    topic_qos("reference_state", mode))
         self.path = path_message(self.reference, max_poses, frames.convention)
         self.sub: Any = None
+        self._executor: Any = None
 
     @property
     def exit_code(self) -> int | None:
@@ -155,6 +172,7 @@ class ReferenceNode:
         self.run.flush()
 
     def start(self, executor: Any) -> None:
+        self._executor = executor
         self.path_pub.publish(self.path)
         rec = 1 if self.common.wait_for_recorder else 0
         who = "controller" + (" + recorder" if rec else "")
@@ -168,6 +186,7 @@ class ReferenceNode:
         self.sub = self.run.input(Clock, topic_name("clock"), self._on_clock, topic_qos("clock", self.time_mode),
                                   upstream=True)
         if self.lead:
+            self.pacing = LeadPacing(self._executor, self.sub, self.lead, self.poll_period)
             self._publish_through(self.lead - 1)
 
     def _publish_through(self, last: int) -> None:
@@ -193,6 +212,8 @@ class ReferenceNode:
         self.step_clock.set(t_ns)
         if self.lead:
             self._publish_through(k + self.lead)
+            if self.pacing is not None and self.run.exit_code is None:
+                self.pacing.after_step(k)
             return
         eta, nu = reference_sample(self.reference, k)
         self.pub.publish(self.encoder.encode(np.concatenate((eta, nu)), t_ns))

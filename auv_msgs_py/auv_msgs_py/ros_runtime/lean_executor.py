@@ -19,7 +19,8 @@ waits (a hot wait lasts at most cold_period) to a small fraction of the lockstep
 
 Extras the suite's nodes use: ``set_wakes`` (a subscription whose data is not needed yet stops
 waking the process: it is drained at the start of every cycle instead, so a message that arrives
-early costs no extra wake-up), ``poll_subscription`` (a subscription taken raw on every cycle
+early costs no extra wake-up), ``set_max_wait`` (cap every wait: a node that takes a quiet
+subscription on a timed poll, lead_pacing.py), ``poll_subscription`` (a subscription taken raw on every cycle
 instead of being waited on; the use_sim_time clock, see sim_clock.py), ``add_idle_hook`` (called at
 most every ``idle_period`` seconds of wall time, for start-up gates and watchdogs) and
 ``request_stop``.
@@ -70,6 +71,7 @@ class LeanExecutor(Executor):
         self._idle_hooks: list[Callable[[], None]] = []
         self._stop_conditions: list[Callable[[], bool]] = []
         self._next_idle = 0.0
+        self._max_wait: float | None = None
         self._ws: Any = None
         self._subs: list[Any] = []
         self._srvs: list[Any] = []
@@ -109,6 +111,10 @@ class LeanExecutor(Executor):
         elif subscription not in quiet:
             quiet.add(subscription)
             self._quiet_changed = True
+
+    def set_max_wait(self, seconds: float | None) -> None:
+        """Every wait lasts at most ``seconds`` (None: no cap beyond idle_period / cold_period)."""
+        self._max_wait = None if seconds is None else max(0.0, float(seconds))
 
     def add_idle_hook(self, hook: Callable[[], None]) -> None:
         """Call ``hook()`` at most every ``idle_period`` seconds of wall time while spinning."""
@@ -279,6 +285,8 @@ class LeanExecutor(Executor):
         wait = self.idle_period if timeout_sec is None or timeout_sec < 0 else min(timeout_sec, self.idle_period)
         if self._cold_ws is not None:
             wait = min(wait, self.cold_period)
+        if self._max_wait is not None:
+            wait = min(wait, self._max_wait)
         self._ws.wait(int(wait * 1e9))
         if self._polled:
             self._take_polled()

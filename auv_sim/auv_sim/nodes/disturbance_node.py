@@ -10,9 +10,11 @@ kind would take its seed from simulation.seed like the noise models).
 
 Parameters: scenario_file (required), topic_prefix ('/auv'), wait_for_recorder (false),
 startup_timeout (30.0 s), step_timeout (unused here), time_mode ('' = the scenario's),
-lead_steps (int, 1): lockstep only, publish the wrench of step k + lead_steps on /clock t_k
-(steps 0 .. lead_steps - 1 as soon as the gate opens), so it is there before the simulator needs it;
-0 answers each /clock t_k with the wrench of step k.
+lead_steps (int, 8, at most 9): lockstep only, publish the wrench of step k + lead_steps on /clock
+t_k (steps 0 .. lead_steps - 1 as soon as the gate opens), so it is there before the simulator needs
+it; 0 answers each /clock t_k with the wrench of step k. poll_period (double, 0.003 s): with
+lead_steps >= 2, /clock is taken every poll_period instead of waking the node for each message
+while the lead lasts that long (auv_msgs_py.ros_runtime.lead_pacing); 0 = wake for every /clock.
 
 frame_convention (NED | ENU, default NED): the wrench is written in base_link_frd (FRD) or
 base_link (FLU).
@@ -33,6 +35,7 @@ from typing import Any, Sequence
 
 from auv_msgs_py.config_loading import ConfigError
 from auv_msgs_py.ros_runtime.cdr_codecs import WrenchStampedEncoder, decode_clock_ns
+from auv_msgs_py.ros_runtime.lead_pacing import LeadPacing
 from auv_msgs_py.ros_runtime.lockstep_gate import PublisherReaders
 from auv_msgs_py.ros_runtime.node_main import EXIT_OK, run_node
 from auv_msgs_py.ros_runtime.participant import Participant
@@ -45,6 +48,12 @@ from .scenario_sections import read_sim_scenario
 from .step_semantics import external_wrench
 
 NODE_NAME = "disturbance_injector"
+#: Samples published ahead of /clock (lockstep); at most MAX_LEAD_STEPS, as the readers (lockstep
+#: QoS: keep last 10) must hold every sample not yet taken: samples k .. k + lead.
+DEFAULT_LEAD_STEPS = 8
+MAX_LEAD_STEPS = 9
+#: s between timed takes of /clock while the lead lasts (lead_pacing.py).
+DEFAULT_POLL_PERIOD_S = 0.003
 
 
 class DisturbanceNode:
@@ -77,10 +86,17 @@ class DisturbanceNode:
         self.disturbance = scenario.disturbance_model()
         self.dt_ns = sim.dt_ns
         self.n_steps = sim.n_steps
-        lead = declare_typed(node, "lead_steps", 1, "lockstep: publish the wrench of step k + lead_steps on /clock t_k",
+        lead = declare_typed(node, "lead_steps", DEFAULT_LEAD_STEPS, "lockstep: publish the wrench of step k + lead_steps on /clock t_k",
                              True)
-        if lead < 0:
-            raise ConfigError("lead_steps", f"must be >= 0, got {lead}")
+        if not 0 <= lead <= MAX_LEAD_STEPS:
+            raise ConfigError("lead_steps", f"must be in [0, {MAX_LEAD_STEPS}] (the readers keep the last "
+                                            f"{MAX_LEAD_STEPS + 1} samples), got {lead}")
+        self.poll_period = declare_typed(node, "poll_period", DEFAULT_POLL_PERIOD_S,
+                                         "lockstep, lead_steps >= 2: take /clock every poll_period s while the "
+                                         "lead lasts that long (0 = wake for every /clock)", True)
+        if not self.poll_period >= 0.0:
+            raise ConfigError("poll_period", f"must be >= 0, got {self.poll_period!r}")
+        self.pacing: LeadPacing | None = None
         self.lead = lead if mode == "lockstep" else 0
         self._next = 0
         frames = declare_frame_convention(node)
@@ -88,6 +104,7 @@ class DisturbanceNode:
         self.pub = self.run.output(WrenchStamped, topic_name("disturbance_wrench", common.topic_prefix),
                                    topic_qos("disturbance_wrench", mode))
         self.sub: Any = None
+        self._executor: Any = None
 
     @property
     def exit_code(self) -> int | None:
@@ -97,6 +114,7 @@ class DisturbanceNode:
         self.run.flush()
 
     def start(self, executor: Any) -> None:
+        self._executor = executor
         rec = 1 if self.common.wait_for_recorder else 0
         who = "simulator" + (" + recorder" if rec else "")
         self.run.open_gate(executor, [PublisherReaders(self.pub, 1 + rec, who, self.node if self.time_mode == "lockstep" else None)], self.common.startup_timeout,
@@ -109,6 +127,7 @@ class DisturbanceNode:
         self.sub = self.run.input(Clock, topic_name("clock"), self._on_clock, topic_qos("clock", self.time_mode),
                                   upstream=True)
         if self.lead:
+            self.pacing = LeadPacing(self._executor, self.sub, self.lead, self.poll_period)
             self._publish_through(self.lead - 1)
 
     def _publish_through(self, last: int) -> None:
@@ -133,6 +152,8 @@ class DisturbanceNode:
         self.step_clock.set(t_ns)
         if self.lead:
             self._publish_through(k + self.lead)
+            if self.pacing is not None and self.run.exit_code is None:
+                self.pacing.after_step(k)
             return
         self.pub.publish(self.encoder.encode(external_wrench(self.disturbance, k, self.dt_ns), t_ns))
         if k == self.n_steps:
