@@ -129,25 +129,32 @@ class ArcLengthSchedule:
 def arc_length_schedule(
     splines: ArcLengthSplines,
     n_samples: int,
-    dt: float,
+    dt: float | ArrayLike,
     grid_step: float = DEFAULT_GRID_STEP,
     advance_first: bool = False,
 ) -> ArcLengthSchedule:
     """Walk s_check along the grid: the authors' loop over time steps (see ``waypoint_trajectory``).
 
-    Constant speed is vectorised: s_check is a running sum of the identical increments v * dt, and
-    ``np.cumsum`` adds sequentially exactly like the loop ``s_check = s_check + v*dt`` does, so the
+    ``dt``: one step length, or the (n_samples - 1,) step lengths t_{i+1} - t_i of the sample times
+    (``waypoint_trajectory`` passes those: s_check advances by v * (t_{i+1} - t_i), whose last bits
+    decide the exact half-grid ties, e.g. 0.61 mm per step on the 1 mm grid).
+    Constant speed is vectorised: s_check is a running sum of the increments v * dt_i, and
+    ``np.cumsum`` adds sequentially exactly like the loop ``s_check = s_check + v*dt_i`` does, so the
     values agree to the last bit. Otherwise the loop runs step by step (each increment depends on the
     grid point the previous lookup chose).
     """
     if n_samples < 1:
         raise ValueError(f"n_samples must be >= 1, got {n_samples}")
+    steps = np.asarray(dt, dtype=np.float64)
+    steps = np.full(n_samples - 1, float(steps)) if steps.ndim == 0 else steps
+    if steps.shape != (n_samples - 1,):
+        raise ValueError(f"dt must be a scalar or shape ({n_samples - 1},), got shape {steps.shape}")
     n_grid = grid_size(splines.length, grid_step)
     n_loop = n_samples - 1  # the loop fills samples 1 .. N-1; sample 0 repeats sample 1
     if n_loop == 0:
         return ArcLengthSchedule(np.zeros(1, dtype=np.int64), np.zeros(1))
     if splines.constant_speed is not None:
-        increments = np.full(n_loop, splines.constant_speed * dt)
+        increments = splines.constant_speed * steps
         if advance_first:
             checks = np.cumsum(increments)
         else:
@@ -161,12 +168,12 @@ def arc_length_schedule(
         current = 0  # grid point of s = 0
         for i in range(n_loop):
             if advance_first:
-                s_check = s_check + grid_speed[current] * dt
+                s_check = s_check + grid_speed[current] * steps[i]
             current = _nearest_grid_index_scalar(s_check, grid_step, n_grid)
             checks[i] = s_check
             index[i] = current
             if not advance_first:
-                s_check = s_check + grid_speed[current] * dt
+                s_check = s_check + grid_speed[current] * steps[i]
     return ArcLengthSchedule(
         grid_index=np.concatenate([index[:1], index]),
         s_check=np.concatenate([checks[:1], checks]),
@@ -205,7 +212,7 @@ def waypoint_trajectory(
         for i in 0 .. N-2:                     # sample i+1 is the reference at t_{i+1}
             j = nearest grid point to s_check  # first minimum of |s_grid - s_check|
             sample[i+1] = path(s_grid[j])
-            s_check = s_check + v(s_grid[j]) * dt
+            s_check = s_check + v(s_grid[j]) * (t_{i+1} - t_i)   # t in s from the integer-ns grid
         sample[0] = sample[1]
     So the lookup happens before the advance, and the speed used for the advance is the speed
     spline at the grid point just selected (not at s_check). Sample k >= 1 sits at the grid point
@@ -228,8 +235,8 @@ def waypoint_trajectory(
         raise ValueError(f"grid_step must be positive, got {grid_step!r}")
     t_ns = time_grid_ns(dt, tf)
     n = t_ns.size
-    step = float(t_ns[1] - t_ns[0]) * 1e-9 if n > 1 else float(dt)
-    schedule = arc_length_schedule(splines, n, step, grid_step, advance_first)
+    steps = np.diff(seconds_from_ns(t_ns))  # s_check advances by v (t_{i+1} - t_i), MODEL.md 3
+    schedule = arc_length_schedule(splines, n, steps, grid_step, advance_first)
     s = schedule.grid_index * grid_step
 
     pos = splines.position(s)

@@ -5,11 +5,12 @@ eta - eta_ref over all 25 001 samples, with eta_ref the reference the controller
 included) and angle errors wrapped to (-pi, pi]. Expected numbers are the published tables.
 
 The LQR and MRAC rows also depend on which neighbour the generator takes at the 250 samples where
-s_check sits exactly halfway between two grid points (0.61 mm per step on a 1 mm grid): advancing
-s_check by each step's time difference (``time_step_reference``) instead of by a constant v dt changes
-that choice at 132 of them, and with it the LQR Table I row lands on MODEL.md 6's stated deviations
-and the authors' linear MRAC on the printed MRAC rows (the MRAFC rows do not move). auv_guidance
-still uses the constant v dt (the test_product_reference_* xfail says when it changes).
+s_check sits exactly halfway between two grid points (0.61 mm per step on a 1 mm grid): auv_guidance
+advances s_check by each step's time difference v (t_{i+1} - t_i) (checked against an independent
+construction, ``time_step_reference``); a constant v dt (``constant_dt_reference``, the reading used
+before) takes the other neighbour at 132 of them. With the time-step schedule the LQR Table I row
+lands on MODEL.md 6's stated deviations and the authors' linear MRAC on the printed MRAC rows; with
+the constant one neither does (the MRAFC rows do not move).
 
 Tolerances are what a faithful implementation reaches: the MRAFC rows to the four printed decimals
 (every entry rounds to the published one; Table II theta read as 0.0177, see TABLE_II), the LQR
@@ -45,6 +46,22 @@ def paper_reference():
     ref = paper_spiral(speed=AUTHORS_SPIRAL_SPEED[8])
     assert len(ref.t) == 25_001
     return ref
+
+
+def constant_dt_reference() -> Reference:
+    """The paper spiral with s_check advanced by the constant v dt (the other reading of MODEL.md 3),
+    through auv_guidance's own scalar-dt schedule; heading and velocities as paper_reference()."""
+    from auv_guidance.waypoint_trajectory import arc_length_schedule
+
+    base = paper_reference()
+    plan = spiral_waypoints(speed=AUTHORS_SPIRAL_SPEED[8])
+    splines = arc_length_splines(plan.position, plan.speed)
+    schedule = arc_length_schedule(splines, len(base.t), 0.005)
+    pos = splines.position(schedule.grid_index * DEFAULT_GRID_STEP)
+    eta = np.zeros((len(base.t), 6))
+    eta[:, :3] = pos
+    eta[:, 5] = authors_heading(pos[:, 0], pos[:, 1])
+    return Reference(t=base.t, eta=eta, nu=base.nu, nu_dot=base.nu_dot)
 
 
 def time_step_reference() -> Reference:
@@ -111,20 +128,13 @@ def test_mrafc_adaptation_is_inert_with_paper_gains(vehicle):
 
 
 @pytest.mark.slow
-def test_lqr_table_ii(vehicle):
-    res = paper_run(vehicle, "lqr", disturbance=WavePulse())
-    rms = tracking_rms(res)
-    rms[5] = tracking_rms(res, wrap=False)[5]  # the authors did not wrap; 1.80 unwrapped vs 1.14 wrapped
-    np.testing.assert_allclose(rms, TABLE_II["lqr"], rtol=0.15)
-
-
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="Table I LQR is one realisation of a chaotic saturated loop: after it "
                    "loses the spiral (~30 s) the outcome changes basin under changes of the reference at the "
-                   "250 half-grid ties of the generator (or of K by 1 %). With the constant-v-dt schedule: x 3.65 "
-                   "y 2.29 (K x 0.98 would give MODEL.md's basin). With the time-step schedule MODEL.md 6 follows "
-                   "(test_lqr_table_i_with_time_step_schedule) every axis but phi is within 6 %, phi +19 % "
-                   "(MODEL.md 6 states the same +19 %), so this 15 % test stays xfail either way")
+                   "250 half-grid ties of the generator (or of K by 1 %). With the time-step schedule that MODEL.md 6 "
+                   "follows (test_lqr_table_i_lands_on_model_md_deviations) every axis but phi is within 6 %; phi "
+                   "is +19 %, the deviation MODEL.md 6 states for a faithful implementation, above this 15 % "
+                   "tolerance. (The constant-v-dt schedule gave x 3.65, y 2.29.)")
 def test_lqr_table_i(vehicle):
     res = paper_run(vehicle, "lqr")
     rms = tracking_rms(res)
@@ -142,7 +152,7 @@ def test_time_step_schedule_changes_only_half_grid_ties():
     """Sample k >= 2 sits at s ~= 0.00061 (k - 1) m; in exact arithmetic that is halfway between two
     1 mm grid points when 61 (k - 1) = 50 mod 100, 250 times in the run. The two schedules may pick
     different neighbours there (one grid step apart) and nowhere else."""
-    old, new = paper_reference(), time_step_reference()
+    old, new = constant_dt_reference(), paper_reference()
     k = np.arange(len(old.t))
     tie = (k >= 2) & ((61 * (k - 1)) % 100 == 50)
     assert tie.sum() == 250
@@ -153,10 +163,11 @@ def test_time_step_schedule_changes_only_half_grid_ties():
 
 
 @pytest.mark.slow
-def test_lqr_table_i_with_time_step_schedule(vehicle):
-    """With s_check advanced by each step's time difference, our LQR lands on MODEL.md 6's stated
-    deviations from Table I, every axis within 1 percentage point (psi unwrapped, as the authors)."""
-    res = paper_run(vehicle, "lqr", reference=time_step_reference())
+def test_lqr_table_i_lands_on_model_md_deviations(vehicle):
+    """Our LQR lands on MODEL.md 6's stated deviations of a faithful implementation from Table I
+    (x +6, y -5, z -1, phi +19, theta 0, psi -2 %), every axis within 1 percentage point (psi
+    unwrapped, as the authors); with the constant-v-dt schedule x was +497 %."""
+    res = paper_run(vehicle, "lqr")
     rms = tracking_rms(res)
     rms[5] = tracking_rms(res, wrap=False)[5]
     deviation = rms / np.array(TABLE_I["lqr"]) - 1.0
@@ -164,18 +175,20 @@ def test_lqr_table_i_with_time_step_schedule(vehicle):
 
 
 @pytest.mark.slow
-def test_lqr_table_ii_with_time_step_schedule(vehicle):
-    """MODEL.md 6: within -4 %..+7 % of Table II (ours: theta +7.2 %, the others within 3 %)."""
-    res = paper_run(vehicle, "lqr", disturbance=WavePulse(), reference=time_step_reference())
+def test_lqr_table_ii(vehicle):
+    """MODEL.md 6: within -4 %..+7 % of Table II (ours: theta +7.2 %, the others within 3 %; psi
+    unwrapped as the authors: 1.79 unwrapped vs ~1.1 wrapped)."""
+    res = paper_run(vehicle, "lqr", disturbance=WavePulse())
     rms = tracking_rms(res)
     rms[5] = tracking_rms(res, wrap=False)[5]
     np.testing.assert_allclose(rms, TABLE_II["lqr"], rtol=0.08)
 
 
 @pytest.mark.slow
-def test_mrafc_tables_i_ii_with_time_step_schedule(vehicle):
-    """The MRAFC does not see the tie choices: both tables still to the four printed decimals."""
-    ref = time_step_reference()
+def test_mrafc_tables_i_ii_do_not_see_the_tie_choices(vehicle):
+    """The MRAFC does not see the tie choices: with the constant-v-dt schedule both tables are still
+    at the four printed decimals."""
+    ref = constant_dt_reference()
     np.testing.assert_allclose(tracking_rms(paper_run(vehicle, "mrafc", reference=ref)), TABLE_I["mrafc"],
                                rtol=0, atol=FOURTH_DECIMAL)
     np.testing.assert_allclose(tracking_rms(paper_run(vehicle, "mrafc", disturbance=WavePulse(), reference=ref)),
@@ -183,9 +196,6 @@ def test_mrafc_tables_i_ii_with_time_step_schedule(vehicle):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="auv_guidance still advances s_check by the constant v dt; when it "
-                   "advances by each step's time difference this passes: then drop this marker, use "
-                   "paper_reference() in the *_with_time_step_schedule tests and regenerate docs/reproduction.md")
 def test_product_reference_uses_time_step_schedule():
     np.testing.assert_array_equal(paper_reference().eta, time_step_reference().eta)
 
@@ -226,7 +236,7 @@ def test_mrac_loses_spiral_on_nonlinear_plant(vehicle):
 
 # ---------------------------------------------------------------- MRAC, the authors' linear variant
 def linear_mrac_rms(vehicle, models, reference=None, **kw) -> np.ndarray:
-    ref = time_step_reference() if reference is None else reference
+    ref = paper_reference() if reference is None else reference
     out = authors_linear_mrac(models, vehicle.allocation, ref.eta, 0.005, paper_initial_state(), **kw)
     return out["rms_e"]
 
@@ -262,7 +272,7 @@ def test_mrac_authors_variant_table_i_needs_both_readings(vehicle, models):
     paper = np.array(TABLE_I["mrac"])
     deferred = linear_mrac_rms(vehicle, models, gain_update="deferred")
     assert np.abs(deferred / paper - 1).max() > 0.1
-    old_schedule = linear_mrac_rms(vehicle, models, reference=paper_reference())
+    old_schedule = linear_mrac_rms(vehicle, models, reference=constant_dt_reference())
     assert np.abs(old_schedule / paper - 1).max() > 1.0
 
 
