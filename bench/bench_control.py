@@ -4,9 +4,15 @@ factor), the MRAFC update alone (per-call p50/p99) and the LMI synthesis time. B
 the same run: a plain numpy loop of the same length doing one 12x12 mat-vec per step (what a loop
 of numpy calls costs on this machine), so the ratios travel between machines.
 Targets: each full run <= 1 s, MRAFC update p99 <= 0.2 ms, LMI synthesis <= 2 s.
+A full run is the runner's default (the controller sees the float states); the same run with
+odometry_round_trip (the states and reference as the lockstep nodes decode them from Odometry, what
+a run compared bit for bit with a DDS bag needs) is shown next to it.
+Times are the minimum of --repeats runs (the machine may be shared). Run:
+.venv/bin/python bench/bench_control.py [--repeats N]
 """
 from __future__ import annotations
 
+import argparse
 import tempfile
 import time
 
@@ -29,24 +35,33 @@ def baseline_loop(n: int) -> float:
     return time.perf_counter() - t0
 
 
+def timed_run(vehicle: Vehicle, ctrl: object, ref: object, x0: np.ndarray, n: int, round_trip: bool) -> float:
+    t0 = time.perf_counter()
+    run_closed_loop(Plant(vehicle, "euler"), ctrl, ref, x0, 0.005, n, odometry_round_trip=round_trip)
+    return time.perf_counter() - t0
+
+
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--repeats", type=int, default=3, help="runs per controller and variant (minimum kept)")
+    args = parser.parse_args()
     vehicle = Vehicle.paper_auv()
     ref = paper_spiral()
     x0 = paper_initial_state()
     n = len(ref.t)
-    base = min(baseline_loop(n) for _ in range(3))
+    base = min(baseline_loop(n) for _ in range(max(3, args.repeats)))
     print(f"baseline: {n} numpy mat-vec steps in {base * 1e3:.1f} ms ({base / n * 1e6:.2f} us/step)")
     print("full paper-profile runs (Euler, dt 0.005 s, 125 s, 25 001 steps):")
     for name in ("lqr", "mrac", "mrafc"):
         ctrl = make_controller(name, vehicle)
-        times = []
-        for _ in range(2):
-            t0 = time.perf_counter()
-            run_closed_loop(Plant(vehicle, "euler"), ctrl, ref, x0, 0.005, n)
-            times.append(time.perf_counter() - t0)
-        wall = min(times)
+        walls = {True: [], False: []}
+        for _ in range(args.repeats):
+            for round_trip in (True, False):
+                walls[round_trip].append(timed_run(vehicle, ctrl, ref, x0, n, round_trip))
+        wall, wired = min(walls[False]), min(walls[True])
         print(f"  {name:5s}: {wall:.3f} s wall, real-time factor {125.0 / wall:.0f}x, "
-              f"{wall / base:.1f}x baseline, target <= 1 s: {'OK' if wall <= 1.0 else 'MISSED'}")
+              f"{wall / base:.1f}x baseline, target <= 1 s: {'OK' if wall <= 1.0 else 'MISSED'} "
+              f"(with the odometry round trip {wired:.3f} s, {wired / base:.1f}x baseline)")
     ctrl = make_controller("mrafc", vehicle)
     ctrl.reset(x0)
     per_call = np.empty(n)

@@ -66,11 +66,12 @@ class SaturatedAllocation:
 
 
 def check_inputs(x_meas: np.ndarray, eta_ref: np.ndarray, nu_ref: np.ndarray) -> None:
-    """Reject wrongly shaped or non-finite inputs early (cheap: shapes and one finiteness sum)."""
+    """Reject wrongly shaped or non-finite inputs early (cheap: shapes and one finiteness sum; a sum
+    of finite entries overflows only beyond 1e307)."""
     if x_meas.shape != _SHAPE_12 or eta_ref.shape != _SHAPE_6 or nu_ref.shape != _SHAPE_6:
         raise ValueError(f"expected x_meas (12,), eta_ref (6,), nu_ref (6,); got {x_meas.shape}, "
                          f"{eta_ref.shape}, {nu_ref.shape}")
-    if not math.isfinite(x_meas @ x_meas + eta_ref @ eta_ref + nu_ref @ nu_ref):
+    if not math.isfinite(sum(x_meas.tolist()) + sum(eta_ref.tolist()) + sum(nu_ref.tolist())):
         raise ValueError("controller inputs contain NaN or inf")
 
 

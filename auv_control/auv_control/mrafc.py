@@ -23,6 +23,7 @@ from auv_control.memberships import yaw_memberships_deg
 from auv_control.reference_state import ReferenceOptions, reference_state
 
 _DEG = 180.0 / math.pi
+_K_L_SPLIT = np.array([0, 72])
 
 
 @dataclass(frozen=True)
@@ -97,11 +98,10 @@ class MrafcController(Controller):
 
     Implementation notes (exact rewrites, chosen for speed): with normalised memberships the
     reference model's blend sum_i mu_i A_i - B sum_j mu_j K_j* - B [Kp Kd] equals
-    sum_i mu_i (A_i - B K_i* - B [Kp Kd]), precomputed per rule. The adaptive gains of rule j are
-    one (6, 18) block G_j = [K_j | L_j] (row i: K_j row i, then L_j row i), stored flat as row j of
-    an (n, 108) array, so eq. 34 is one mat-vec tau_c = G(mu) z with z = [x_ref - x; r] and eq.
-    37-38 are one outer product: G_j' = -w_j (Bm^T P e) z^T (the same products as K_j' and L_j'
-    taken separately, bit for bit).
+    sum_i mu_i (A_i - B K_i* - B [Kp Kd]), precomputed per rule; K_j and L_j are stored side by side
+    as row j of one (n, 108) array [K_j (72) | L_j (36)], so one blend and one outer product serve
+    both (the same floating-point operations as separate matrices: the batched ensemble of
+    auv_eval.sweeps reproduces them bit for bit). Rule weights and memberships are plain floats.
     """
 
     name = "mrafc"
@@ -126,25 +126,32 @@ class MrafcController(Controller):
         self._Kr = Kr
         self._neg_Kr = -Kr  # r = -Kr (x_m - x_ref) = (-Kr)(x_m - x_ref), bit for bit
         self._Am_flat = np.stack([A[i] - B @ self.K_star[i] - B @ Kr for i in range(n)]).reshape(n, 144)
-        # G_j* = [K_j* | I6] row by row, flattened: (n, 108)
-        self._G_star = np.concatenate((self.K_star, np.broadcast_to(np.eye(6), (n, 6, 6))), axis=2).reshape(n, 108)
-        # column selector of the squared deviations: [sum over the K_j entries, sum over the L_j entries]
-        is_k = (np.arange(108) % 18) < 12
-        self._split = np.stack((is_k, ~is_k)).astype(float)  # (2, 108)
+        # K_j and L_j side by side in one (n, 108) array: [K_j (72) | L_j (36)], row-major blocks
+        self._G_star = np.hstack([self.K_star.reshape(n, 72), np.tile(np.eye(6).ravel(), (n, 1))])
         self.BtP = B.T @ gains.P  # Bm^T P with Bm = B L*, L* = I6
         self.rotate_error = gains.P_frame == "vehicle_parallel"
         self._gain = float(self.config.adaptation_gain)
+        self._reference = self.config.reference
+        # private work buffers with their matrix views made once (results written with out=)
+        self._A_mix = np.empty(144)
+        self._A_mix_view = self._A_mix.reshape(12, 12)
+        self._G_mix = np.empty(108)
+        self._K_mix_view = self._G_mix[:72].reshape(6, 12)
+        self._L_mix_view = self._G_mix[72:].reshape(6, 6)
+        self._G_dir = np.empty(108)  # [v ex^T | v (-r)^T] row-major, consumed by the next _integrate
+        self._K_dir_view = self._G_dir[:72].reshape(6, 12)
+        self._L_dir_view = self._G_dir[72:].reshape(6, 6)
         self.clock = EulerClock(self.config.period, self.config.max_step)
         self._reset(np.zeros(12))
 
     # adaptive gains as full matrices (for inspection and tests)
     @property
     def K(self) -> np.ndarray:
-        return self._G.reshape(self.n_rules, 6, 18)[:, :, :12].copy()
+        return self._G[:, :72].reshape(self.n_rules, 6, 12).copy()
 
     @property
     def L(self) -> np.ndarray:
-        return self._G.reshape(self.n_rules, 6, 18)[:, :, 12:].copy()
+        return self._G[:, 72:].reshape(self.n_rules, 6, 6).copy()
 
     def _reset(self, x0: np.ndarray) -> None:
         n = self.n_rules
@@ -152,10 +159,15 @@ class MrafcController(Controller):
         self._G = self._G_star.copy()
         self._K_dev_norm = np.zeros(n)
         self._L_dev_norm = np.zeros(n)
-        self.sgn = np.ones(n)
-        self._sgn = (1.0,) * n
+        self._set_signs(np.ones(n))
         self.clock.reset()
         self._pending: tuple[np.ndarray, list[float] | None, np.ndarray | None] | None = None
+
+    def _set_signs(self, sgn: np.ndarray) -> None:
+        self.sgn = sgn
+        signs = sgn.tolist()
+        self._gain_sgn = tuple(self._gain * s for s in signs)  # gain sgn(L_j) per rule
+        self._any_negative = min(signs) < 0.0
 
     def _integrate(self, h: float) -> None:
         # arrays are replaced, never written in place (except the private _G): what an earlier
@@ -163,18 +175,16 @@ class MrafcController(Controller):
         xm_dot, w, G_dir = self._pending  # type: ignore[misc]
         self.x_m = self.x_m + h * xm_dot
         if w is not None:
-            self._G += np.multiply.outer(np.array([-(h * wj) for wj in w]), G_dir)
+            self._G += np.multiply.outer(np.array([h * wj for wj in w]), G_dir)
             dev = self._G - self._G_star
             dev *= dev
-            sq = self._split @ dev.T  # (2, n): ||dK_j||^2, ||dL_j||^2
+            sq = np.add.reduceat(dev, _K_L_SPLIT, axis=1).T  # (2, n): ||dK_j||^2, ||dL_j||^2
             norms = np.sqrt(sq)
             self._K_dev_norm, self._L_dev_norm = norms[0], norms[1]
             if max(sq[1].tolist()) >= 1.0:  # ||L_j - I||_F < 1 guarantees L_j > 0 (Weyl): no check needed
-                self.sgn = definiteness_signs(self.L, self.sgn)
-                self._sgn = tuple(self.sgn.tolist())
-            elif min(self._sgn) < 0.0:
-                self.sgn = np.ones(self.n_rules)
-                self._sgn = (1.0,) * self.n_rules
+                self._set_signs(definiteness_signs(self.L, self.sgn))
+            elif self._any_negative:
+                self._set_signs(np.ones(self.n_rules))
 
     def _update(self, t: float, x_meas: np.ndarray, eta_ref: np.ndarray, nu_ref: np.ndarray,
                 heading_xy: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
@@ -182,13 +192,15 @@ class MrafcController(Controller):
         if self._pending is not None and h > 0.0:
             self._integrate(h)
         x_m = self.x_m
-        x_ref = reference_state(eta_ref, nu_ref, self.config.reference, x_m[:2])
+        x_ref = reference_state(eta_ref, nu_ref, self._reference, x_m[:2])
         mu_m = np.array(_normalized(float(x_m[5])))
         e_m = x_m - x_ref
         r = self._neg_Kr @ e_m
-        xm_dot = (mu_m @ self._Am_flat).reshape(12, 12) @ e_m
-        z = np.concatenate((x_ref - x_meas, r))  # [-(x - x_ref); r]
-        tau_c = (mu_m @ self._G).reshape(6, 18) @ z  # eq. 34: L(mu) r - K(mu) (x - x_ref)
+        np.matmul(mu_m, self._Am_flat, out=self._A_mix)
+        xm_dot = self._A_mix_view @ e_m
+        ex = x_meas - x_ref
+        np.matmul(mu_m, self._G, out=self._G_mix)
+        tau_c = self._L_mix_view @ r - self._K_mix_view @ ex  # eq. 34
         mu_p = _normalized(float(x_meas[5]))
         w = G_dir = None
         if self._gain != 0.0:
@@ -197,11 +209,13 @@ class MrafcController(Controller):
                 c, s = math.cos(x_meas[5]), math.sin(x_meas[5])
                 e = e.copy()
                 e[0], e[1] = c * e[0] + s * e[1], -s * e[0] + c * e[1]
-            # eq. 37-38: K_j' = w_j Bm^T P e (x - x_ref)^T, L_j' = -w_j Bm^T P e r^T, i.e.
-            # G_j' = -w_j (Bm^T P e) z^T, w_j = gain sgn(L_j) mu_j (measured yaw)
-            G_dir = np.multiply.outer(self.BtP @ e, z).reshape(108)
-            gain = self._gain
-            w = [(gain * sj) * mj for sj, mj in zip(self._sgn, mu_p)]
+            # eq. 37-38: K_j' = w_j Bm^T P e (x - x_ref)^T, L_j' = -w_j Bm^T P e r^T with
+            # w_j = gain sgn(L_j) mu_j (measured yaw): [K_j' | L_j'] = w_j G_dir
+            v = self.BtP @ e
+            np.multiply.outer(v, ex, out=self._K_dir_view)
+            np.multiply.outer(v, self._Kr @ e_m, out=self._L_dir_view)  # Kr e_m = -r, bit for bit
+            G_dir = self._G_dir
+            w = [gs * mj for gs, mj in zip(self._gain_sgn, mu_p)]
         self._pending = (xm_dot, w, G_dir)
         internals = {
             "x_ref": x_ref, "x_m": x_m, "r": r, "mu_model": mu_m, "mu_plant": np.array(mu_p),

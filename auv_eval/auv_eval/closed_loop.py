@@ -16,7 +16,8 @@ from typing import Any, Callable, Literal
 
 import numpy as np
 
-from auv_msgs_py.ros_runtime.wire_state import wire_angles, wire_state
+from auv_msgs_py.ros_runtime.angle_continuity import AngleContinuity
+from auv_msgs_py.ros_runtime.wire_state import wire_reference, wire_state
 
 NoiseMode = Literal["sensor", "authors"]
 NS_PER_S = 1_000_000_000
@@ -99,17 +100,13 @@ class OdometryRoundTrip:
     """What the nodes of a lockstep DDS run read from the nav_msgs/Odometry messages between them
     (ros_runtime.wire_state): angles through the quaternion and back, continued by each reader's
     AngleContinuity started at the initial state, as the noise injector (true odometry) and the
-    controller (its feedback odometry) do; the reference as the controller reads it, its angles
-    continued from the reference's previous sample (equal to the node's reading while they do not
-    cross +-pi; the node wraps them there unless ``unwrap_reference`` is set)."""
+    controller (its feedback odometry) do; the reference as the controller node reads it by
+    default: angles through the quaternion, wrapped to (-pi, pi] (its ``unwrap_reference`` is off)."""
 
-    def __init__(self, x0: np.ndarray, eta_ref0: np.ndarray) -> None:
-        from auv_msgs_py.ros_runtime.angle_continuity import AngleContinuity
-
+    def __init__(self, x0: np.ndarray) -> None:
         start = [float(a) for a in x0[3:6]]
         self.noise_reader = AngleContinuity(start)
         self.controller_reader = AngleContinuity(start)
-        self.reference_reader = AngleContinuity([float(a) for a in eta_ref0[3:6]])
 
     def true_for_noise(self, x: np.ndarray) -> np.ndarray:
         """x_true as the noise injector decodes it from the true odometry."""
@@ -121,9 +118,7 @@ class OdometryRoundTrip:
 
     def reference(self, eta_ref: np.ndarray) -> np.ndarray:
         """eta_ref (6,) as the controller decodes it from the reference odometry."""
-        e = eta_ref.tolist()  # wire_reference, then the continuity of eta[3:6]
-        e[3], e[4], e[5] = wire_angles(e[3], e[4], e[5])
-        return np.array(self.reference_reader.apply(e))
+        return wire_reference(eta_ref)
 
 
 def _all_finite(v: np.ndarray) -> bool:
@@ -137,16 +132,17 @@ _ZEROS = {n: np.zeros(n) for n in (6, 12)}
 def run_closed_loop(plant: Any, controller: Any, reference: Any, x0: np.ndarray, dt: float, n_steps: int,
                     disturbance: Any = None, noise: Any = None, noise_mode: NoiseMode = "sensor",
                     on_progress: Callable[[int, int], None] | None = None,
-                    reset_controller: bool = True, odometry_round_trip: bool = True) -> ClosedLoopResult:
+                    reset_controller: bool = True, odometry_round_trip: bool = False) -> ClosedLoopResult:
     """Run ``n_steps`` control steps from x0 (the paper profile: dt 0.005, n_steps 25 001 = all samples
     t_0 .. t_125). ``on_progress(k, n_steps)`` is called every 1000 steps and at the end. If the state
     or the controller's demand stops being finite (a diverged law), the run stops there: the logs are
     truncated to the finite steps and ``diverged_at`` names the step.
 
-    ``odometry_round_trip`` (default): the noise model and the controller see the states and the
-    reference as the nodes of a lockstep DDS run decode them from Odometry (OdometryRoundTrip), so
-    both runs compute the same numbers bit for bit; x_meas logs the measured state as published
-    (before the controller's decoding). False: they see the float states themselves."""
+    ``odometry_round_trip``: the noise model and the controller see the states and the reference as
+    the nodes of a lockstep DDS run decode them from Odometry (OdometryRoundTrip), so a run whose
+    bag is compared with a DDS run's computes the same numbers bit for bit; x_meas then logs the
+    measured state as published (before the controller's decoding). Off (default): they see the
+    float states themselves (the numbers of the batched sweep ensemble)."""
     if noise_mode not in ("sensor", "authors"):
         raise ValueError(f"noise_mode must be 'sensor' or 'authors', got {noise_mode!r}")
     if n_steps < 1:
@@ -159,17 +155,20 @@ def run_closed_loop(plant: Any, controller: Any, reference: Any, x0: np.ndarray,
     if reset_controller:
         controller.reset(x)
     n = n_steps
-    t_log, x_true_log, x_meas_log = np.zeros(n), np.zeros((n, 12)), np.zeros((n, 12))
-    eta_log, nu_log, tau_c_log, f_log, tau_log, ext_log = (np.zeros((n, 6)) for _ in range(6))
-    internals: dict[str, np.ndarray] = {}
-    recorders: list[tuple[str, np.ndarray]] = []
-    wire = OdometryRoundTrip(x, reference_sample(reference, 0)[0]) if odometry_round_trip else None
+    # one preallocated row per step holds every log and the controller's internals (written with
+    # one concatenate); the named (n, ...) arrays are cut from it at the end
+    layout = [("x_true", 12), ("x_meas", 12), ("eta_ref", 6), ("nu_ref", 6), ("tau_c", 6), ("thrusts", 6),
+              ("tau", 6), ("tau_ext", 6)]
+    rows: np.ndarray | None = None
+    internal_keys: list[str] = []
+    internal_shapes: list[tuple[int, ...]] = []
+    wire = OdometryRoundTrip(x) if odometry_round_trip else None
+    no_wrench = np.zeros(6)
     last_meas: np.ndarray | None = None
     diverged_at: int | None = None
     update = controller.update
     with np.errstate(over="ignore", invalid="ignore"):
         for k in range(n):
-            t = step_time(k, dt_ns)
             if not _all_finite(x):
                 diverged_at = k
                 break
@@ -190,37 +189,40 @@ def run_closed_loop(plant: Any, controller: Any, reference: Any, x0: np.ndarray,
                     x_published = x
             last_meas = x_published if noise_mode == "sensor" else None
             eta_ref, nu_ref = reference_sample(reference, k)
-            tau_ext = external_wrench(disturbance, k, dt_ns)
-            out = update(t, m.x_feedback, eta_ref if wire is None else wire.reference(eta_ref), nu_ref,
-                         heading_xy=m.heading_xy)
+            tau_ext = no_wrench if disturbance is None else external_wrench(disturbance, k, dt_ns)
+            out = update(step_time(k, dt_ns), m.x_feedback, eta_ref if wire is None else wire.reference(eta_ref),
+                         nu_ref, heading_xy=m.heading_xy)
             tau_c = out.tau_c
             if not _all_finite(tau_c):
                 diverged_at = k
                 break
-            t_log[k] = t
-            x_true_log[k] = x
-            x_meas_log[k] = x_published
-            eta_log[k] = eta_ref
-            nu_log[k] = nu_ref
-            tau_c_log[k] = tau_c
-            f_log[k] = out.thrusts
-            tau_log[k] = out.tau
-            if disturbance is not None:
-                ext_log[k] = tau_ext
-            if k == 0:
-                internals = {key: np.zeros((n,) + np.shape(v)) for key, v in out.internals.items()}
-                recorders = list(internals.items())
             values = out.internals
-            for key, log in recorders:
-                log[k] = values[key]
+            if rows is None:
+                internal_keys = list(values)
+                internal_shapes = [np.shape(values[key]) for key in internal_keys]
+                layout += [(key, math.prod(shape)) for key, shape in zip(internal_keys, internal_shapes)]
+                rows = np.zeros((n, sum(size for _, size in layout)))
+            parts = [x, x_published, eta_ref, nu_ref, tau_c, out.thrusts, out.tau, tau_ext]
+            parts += [values[key] for key in internal_keys]
+            try:
+                np.concatenate(parts, out=rows[k])
+            except ValueError:  # an internal that is not a vector
+                np.concatenate([np.ravel(v) for v in parts], out=rows[k])
             x = plant_step(plant, x, out.thrusts, dt_step, tau_ext, m)
             if on_progress is not None and (k % 1000 == 0 or k == n - 1):
                 on_progress(k, n)
-    logs = {"x_true": x_true_log, "x_meas": x_meas_log, "eta_ref": eta_log, "nu_ref": nu_log, "tau_c": tau_c_log,
-            "thrusts": f_log, "tau": tau_log, "tau_ext": ext_log}
-    if diverged_at is not None:
-        t_log = t_log[:diverged_at]
-        logs = {key: v[:diverged_at] for key, v in logs.items()}
-        internals = {key: v[:diverged_at] for key, v in internals.items()}
+    done = n if diverged_at is None else diverged_at
+    t_log = (np.arange(done, dtype=np.int64) * dt_ns) * 1e-9  # step_time(k, dt_ns) for every k
+    logs: dict[str, np.ndarray] = {}
+    internals: dict[str, np.ndarray] = {}
+    start = 0
+    shapes = dict(zip(internal_keys, internal_shapes))
+    for key, size in layout:
+        block = np.zeros((done, size)) if rows is None else np.array(rows[:done, start:start + size])
+        start += size
+        if key in shapes:
+            internals[key] = block.reshape((done,) + shapes[key])
+        else:
+            logs[key] = block
     return ClosedLoopResult(t=t_log, internals=internals, x_final=x, noise_mode=noise_mode,
                             diverged_at=diverged_at, **logs)

@@ -24,29 +24,32 @@ def test_step_order(vehicle):
         np.testing.assert_array_equal(res.eta_ref[k], ref.eta[k])
         nxt = plant.step(res.x_true[k], res.thrusts[k], 0.005, tau_ext=res.tau_ext[k])
         np.testing.assert_array_equal(nxt, res.x_true[k + 1] if k + 1 < n else res.x_final)
-    # the same inputs through a fresh controller, one step at a time, give the logged command: the
-    # logged states and reference as a lockstep node decodes them from Odometry
+    # the same inputs through a fresh controller, one step at a time, give the logged command
     c2 = make_controller("mrafc", vehicle)
     c2.reset(paper_initial_state())
-    wire = OdometryRoundTrip(paper_initial_state(), res.eta_ref[0])
     for k in range(5):
-        out = c2.update(res.t[k], wire.feedback(res.x_meas[k]), wire.reference(res.eta_ref[k]), res.nu_ref[k])
+        out = c2.update(res.t[k], res.x_true[k], res.eta_ref[k], res.nu_ref[k])
         np.testing.assert_array_equal(out.tau_c, res.tau_c[k])
-    # without the round trip the controller sees the float states themselves
-    plain = run_closed_loop(Plant(vehicle, "euler"), make_controller("mrafc", vehicle), ref, paper_initial_state(),
-                            0.005, 5, disturbance=dist, odometry_round_trip=False)
+    # with the odometry round trip the controller gets the states and the reference as a lockstep
+    # node decodes them from Odometry
+    wired = run_closed_loop(Plant(vehicle, "euler"), make_controller("mrafc", vehicle), ref, paper_initial_state(),
+                            0.005, 5, disturbance=dist, odometry_round_trip=True)
+    np.testing.assert_array_equal(wired.x_meas, wired.x_true)  # logged as published
     c3 = make_controller("mrafc", vehicle)
     c3.reset(paper_initial_state())
+    wire = OdometryRoundTrip(paper_initial_state())
     for k in range(5):
-        out = c3.update(plain.t[k], plain.x_true[k], plain.eta_ref[k], plain.nu_ref[k])
-        np.testing.assert_array_equal(out.tau_c, plain.tau_c[k])
+        out = c3.update(wired.t[k], wire.feedback(wired.x_meas[k]), wire.reference(wired.eta_ref[k]), wired.nu_ref[k])
+        np.testing.assert_array_equal(out.tau_c, wired.tau_c[k])
+    assert np.abs(wired.tau_c - res.tau_c[:5]).max() < 1e-9  # a few ulps in the angles
 
 
 def test_round_trip_is_what_the_nodes_decode(vehicle):
     """The runner's controller sees the Odometry reading of the true state: positions and velocities
-    exact, angles through the quaternion (a few ulps off, continued past +-pi, not wrapped)."""
+    exact, angles through the quaternion (a few ulps off, continued past +-pi, not wrapped); the
+    reference's angles wrapped to (-pi, pi], as the controller node reads them."""
     x0 = paper_initial_state()
-    wire = OdometryRoundTrip(x0, np.array([0.0, 0.0, 0.0, 0.0, 0.0, np.pi]))
+    wire = OdometryRoundTrip(x0)
     x = x0.copy()
     x[3:6] = [0.01, -0.02, np.pi + 0.3]  # yaw past pi: the quaternion carries -pi + 0.3
     got = wire.feedback(x)
@@ -54,7 +57,7 @@ def test_round_trip_is_what_the_nodes_decode(vehicle):
     np.testing.assert_allclose(got[3:6], x[3:6], rtol=0, atol=1e-14)
     eta = wire.reference(np.array([1.0, 2.0, 3.0, 0.0, 0.0, np.pi + 0.2]))
     np.testing.assert_array_equal(eta[:3], [1.0, 2.0, 3.0])
-    assert abs(eta[5] - (np.pi + 0.2)) < 1e-14
+    assert abs(eta[5] - (0.2 - np.pi)) < 1e-14
 
 
 def test_noise_modes(vehicle):
@@ -84,3 +87,25 @@ def test_divergence_is_flagged(vehicle):
     x0[6] = np.nan  # a diverged state: the loop stops there instead of feeding NaN onwards
     res = run_closed_loop(Plant(vehicle, "euler"), c, ref, x0, 0.005, 10, reset_controller=False)
     assert res.diverged_at == 0 and res.x_true.shape == (0, 12)
+
+
+def test_an_update_leaves_earlier_outputs_as_they_were(vehicle):
+    """The laws hand out their state arrays without copying (x_m, s, gains norms): a later update must
+    replace them, not write into them, so what a node holds (or a log took) from step k stays step k's."""
+    ref = paper_spiral(tf=5.0)
+    x0 = paper_initial_state()
+    for name in ("mrac", "mrafc"):
+        c = make_controller(name, vehicle)
+        c.reset(x0)
+        first = c.update(0.0, x0, ref.eta[0], ref.nu[0])
+        kept = {key: np.array(v, copy=True) for key, v in first.internals.items()}
+        tau_c, thrusts = first.tau_c.copy(), first.thrusts.copy()
+        x = x0.copy()
+        for k in range(1, 50):
+            x[:3] += 0.01  # a moving vehicle: every internal changes
+            later = c.update(k * 0.005, x, ref.eta[k], ref.nu[k])
+        assert not np.array_equal(later.internals["x_m"], kept["x_m"]), name
+        for key, v in kept.items():
+            np.testing.assert_array_equal(first.internals[key], v, err_msg=f"{name} {key}")
+        np.testing.assert_array_equal(first.tau_c, tau_c)
+        np.testing.assert_array_equal(first.thrusts, thrusts)

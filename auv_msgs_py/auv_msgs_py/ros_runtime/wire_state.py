@@ -23,8 +23,7 @@ def wire_angles(phi: float, theta: float, psi: float) -> tuple[float, float, flo
 
 
 def _floats(values: Sequence[float] | np.ndarray) -> list[float]:
-    return values.tolist() if isinstance(values, np.ndarray) and values.dtype == np.float64 \
-        else [float(v) for v in values]
+    return values.tolist() if isinstance(values, np.ndarray) else [float(v) for v in values]
 
 
 def wire_reference(eta: Sequence[float]) -> np.ndarray:
