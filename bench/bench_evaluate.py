@@ -143,7 +143,7 @@ def stages(run: Path) -> list[tuple[str, float]]:
     src = describe_run(run / "bag")
     t0 = time.perf_counter()
     bag = open_bag(src.bag)
-    out.append(("open bag (rosbags: metadata, summary)", time.perf_counter() - t0))
+    out.append(("open bag (metadata.yaml via libyaml + MCAP summary)", time.perf_counter() - t0))
     t0 = time.perf_counter()
     chosen = rl.choose_topics(bag, rl.LoadOptions().selection, [], [])
     raw = bag.read(chosen.values())
