@@ -16,6 +16,9 @@ from typing import Any, Callable, Literal
 
 import numpy as np
 
+from auv_msgs_py.ros_runtime.angle_continuity import AngleContinuity
+from auv_msgs_py.ros_runtime.wire_state import wire_reference, wire_state
+
 NoiseMode = Literal["sensor", "authors"]
 NS_PER_S = 1_000_000_000
 
@@ -26,7 +29,7 @@ class ClosedLoopResult:
 
     t: np.ndarray  # (n,) s
     x_true: np.ndarray  # (n, 12) state at t_k
-    x_meas: np.ndarray  # (n, 12) what the controller's feedback used
+    x_meas: np.ndarray  # (n, 12) the measured state as published (the controller decodes it, see run_closed_loop)
     eta_ref: np.ndarray  # (n, 6) reference sample as given by the guidance
     nu_ref: np.ndarray  # (n, 6)
     tau_c: np.ndarray  # (n, 6) demanded generalized force
@@ -93,14 +96,53 @@ def plant_step(plant: Any, x_true: np.ndarray, thrusts: np.ndarray, dt: float, t
     return plant.step(x_true, thrusts, dt, tau_ext=tau_ext, attitude_for_model=m.attitude_for_model)
 
 
+class OdometryRoundTrip:
+    """What the nodes of a lockstep DDS run read from the nav_msgs/Odometry messages between them
+    (ros_runtime.wire_state): angles through the quaternion and back, continued by each reader's
+    AngleContinuity started at the initial state, as the noise injector (true odometry) and the
+    controller (its feedback odometry) do; the reference as the controller node reads it by
+    default: angles through the quaternion, wrapped to (-pi, pi] (its ``unwrap_reference`` is off)."""
+
+    def __init__(self, x0: np.ndarray) -> None:
+        start = [float(a) for a in x0[3:6]]
+        self.noise_reader = AngleContinuity(start)
+        self.controller_reader = AngleContinuity(start)
+
+    def true_for_noise(self, x: np.ndarray) -> np.ndarray:
+        """x_true as the noise injector decodes it from the true odometry."""
+        return wire_state(x, self.noise_reader)
+
+    def feedback(self, x_published: np.ndarray) -> np.ndarray:
+        """The controller's feedback decoded from the odometry that carries ``x_published``."""
+        return wire_state(x_published, self.controller_reader)
+
+    def reference(self, eta_ref: np.ndarray) -> np.ndarray:
+        """eta_ref (6,) as the controller decodes it from the reference odometry."""
+        return wire_reference(eta_ref)
+
+
+def _all_finite(v: np.ndarray) -> bool:
+    """True when every entry is finite: 0 * v_i is 0 for finite entries, NaN for inf and NaN."""
+    return math.isfinite(v @ _ZEROS[v.shape[0]])
+
+
+_ZEROS = {n: np.zeros(n) for n in (6, 12)}
+
+
 def run_closed_loop(plant: Any, controller: Any, reference: Any, x0: np.ndarray, dt: float, n_steps: int,
                     disturbance: Any = None, noise: Any = None, noise_mode: NoiseMode = "sensor",
                     on_progress: Callable[[int, int], None] | None = None,
-                    reset_controller: bool = True) -> ClosedLoopResult:
+                    reset_controller: bool = True, odometry_round_trip: bool = False) -> ClosedLoopResult:
     """Run ``n_steps`` control steps from x0 (the paper profile: dt 0.005, n_steps 25 001 = all samples
     t_0 .. t_125). ``on_progress(k, n_steps)`` is called every 1000 steps and at the end. If the state
     or the controller's demand stops being finite (a diverged law), the run stops there: the logs are
-    truncated to the finite steps and ``diverged_at`` names the step."""
+    truncated to the finite steps and ``diverged_at`` names the step.
+
+    ``odometry_round_trip``: the noise model and the controller see the states and the reference as
+    the nodes of a lockstep DDS run decode them from Odometry (OdometryRoundTrip), so a run whose
+    bag is compared with a DDS run's computes the same numbers bit for bit; x_meas then logs the
+    measured state as published (before the controller's decoding). Off (default): they see the
+    float states themselves (the numbers of the batched sweep ensemble)."""
     if noise_mode not in ("sensor", "authors"):
         raise ValueError(f"noise_mode must be 'sensor' or 'authors', got {noise_mode!r}")
     if n_steps < 1:
@@ -113,46 +155,74 @@ def run_closed_loop(plant: Any, controller: Any, reference: Any, x0: np.ndarray,
     if reset_controller:
         controller.reset(x)
     n = n_steps
-    logs = {name: np.zeros((n, size)) for name, size in
-            (("x_true", 12), ("x_meas", 12), ("eta_ref", 6), ("nu_ref", 6), ("tau_c", 6),
-             ("thrusts", 6), ("tau", 6), ("tau_ext", 6))}
-    t_log = np.zeros(n)
-    internals: dict[str, np.ndarray] = {}
+    # one preallocated row per step holds every log and the controller's internals (written with
+    # one concatenate); the named (n, ...) arrays are cut from it at the end
+    layout = [("x_true", 12), ("x_meas", 12), ("eta_ref", 6), ("nu_ref", 6), ("tau_c", 6), ("thrusts", 6),
+              ("tau", 6), ("tau_ext", 6)]
+    rows: np.ndarray | None = None
+    internal_keys: list[str] = []
+    internal_shapes: list[tuple[int, ...]] = []
+    wire = OdometryRoundTrip(x) if odometry_round_trip else None
+    no_wrench = np.zeros(6)
     last_meas: np.ndarray | None = None
     diverged_at: int | None = None
-    for k in range(n):
-        t = step_time(k, dt_ns)
-        if not np.isfinite(x).all():
-            diverged_at = k
-            break
-        m = measure(noise, k, x, noise_mode, last_meas)
-        last_meas = m.x_feedback if noise_mode == "sensor" else None
-        eta_ref, nu_ref = reference_sample(reference, k)
-        tau_ext = external_wrench(disturbance, k, dt_ns)
-        with np.errstate(over="ignore", invalid="ignore"):
-            out = control_step(controller, t, m, eta_ref, nu_ref)
-        if not np.isfinite(out.tau_c).all():
-            diverged_at = k
-            break
-        t_log[k] = t
-        logs["x_true"][k] = x
-        logs["x_meas"][k] = m.x_feedback
-        logs["eta_ref"][k] = eta_ref
-        logs["nu_ref"][k] = nu_ref
-        logs["tau_c"][k] = out.tau_c
-        logs["thrusts"][k] = out.thrusts
-        logs["tau"][k] = out.tau
-        logs["tau_ext"][k] = tau_ext
-        if k == 0:
-            internals = {key: np.zeros((n,) + np.shape(v)) for key, v in out.internals.items()}
-        for key, v in out.internals.items():
-            internals[key][k] = v
-        x = plant_step(plant, x, out.thrusts, dt_step, tau_ext, m)
-        if on_progress is not None and (k % 1000 == 0 or k == n - 1):
-            on_progress(k, n)
-    if diverged_at is not None:
-        t_log = t_log[:diverged_at]
-        logs = {key: v[:diverged_at] for key, v in logs.items()}
-        internals = {key: v[:diverged_at] for key, v in internals.items()}
+    update = controller.update
+    with np.errstate(over="ignore", invalid="ignore"):
+        for k in range(n):
+            if not _all_finite(x):
+                diverged_at = k
+                break
+            if wire is None:
+                m = measure(noise, k, x, noise_mode, last_meas)
+                x_published = m.x_feedback
+            elif noise is None:
+                m = Measurement(wire.feedback(x), None, None)
+                x_published = x
+            else:  # the noise injector measures the true state it decoded
+                seen = wire.true_for_noise(x)
+                if noise_mode == "sensor":
+                    x_published = measure(noise, k, seen, noise_mode, last_meas).x_feedback
+                    m = Measurement(wire.feedback(x_published), None, None)
+                else:  # the plant's model attitude comes from the simulator's own float state
+                    heading_xy = measure(noise, k, seen, noise_mode, None).heading_xy
+                    m = Measurement(wire.feedback(x), heading_xy, measure(noise, k, x, noise_mode, None).attitude_for_model)
+                    x_published = x
+            last_meas = x_published if noise_mode == "sensor" else None
+            eta_ref, nu_ref = reference_sample(reference, k)
+            tau_ext = no_wrench if disturbance is None else external_wrench(disturbance, k, dt_ns)
+            out = update(step_time(k, dt_ns), m.x_feedback, eta_ref if wire is None else wire.reference(eta_ref),
+                         nu_ref, heading_xy=m.heading_xy)
+            tau_c = out.tau_c
+            if not _all_finite(tau_c):
+                diverged_at = k
+                break
+            values = out.internals
+            if rows is None:
+                internal_keys = list(values)
+                internal_shapes = [np.shape(values[key]) for key in internal_keys]
+                layout += [(key, math.prod(shape)) for key, shape in zip(internal_keys, internal_shapes)]
+                rows = np.zeros((n, sum(size for _, size in layout)))
+            parts = [x, x_published, eta_ref, nu_ref, tau_c, out.thrusts, out.tau, tau_ext]
+            parts += [values[key] for key in internal_keys]
+            try:
+                np.concatenate(parts, out=rows[k])
+            except ValueError:  # an internal that is not a vector
+                np.concatenate([np.ravel(v) for v in parts], out=rows[k])
+            x = plant_step(plant, x, out.thrusts, dt_step, tau_ext, m)
+            if on_progress is not None and (k % 1000 == 0 or k == n - 1):
+                on_progress(k, n)
+    done = n if diverged_at is None else diverged_at
+    t_log = (np.arange(done, dtype=np.int64) * dt_ns) * 1e-9  # step_time(k, dt_ns) for every k
+    logs: dict[str, np.ndarray] = {}
+    internals: dict[str, np.ndarray] = {}
+    start = 0
+    shapes = dict(zip(internal_keys, internal_shapes))
+    for key, size in layout:
+        block = np.zeros((done, size)) if rows is None else np.array(rows[:done, start:start + size])
+        start += size
+        if key in shapes:
+            internals[key] = block.reshape((done,) + shapes[key])
+        else:
+            logs[key] = block
     return ClosedLoopResult(t=t_log, internals=internals, x_final=x, noise_mode=noise_mode,
                             diverged_at=diverged_at, **logs)
