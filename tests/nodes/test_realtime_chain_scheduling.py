@@ -1,7 +1,8 @@
 """The realtime chain's scheduling over DDS: simulator, noise injector and controller run every thread
 at SCHED_FIFO (realtime_priority, default 10) in realtime mode and never in lockstep; a bad value is a
 one-line configuration error; the simulator's samples keep pace with the wall clock (absolute
-deadlines: no drift between simulated and wall time)."""
+deadlines: no drift between simulated and wall time). A controller on a vehicle (no scenario) keeps
+normal scheduling unless realtime_priority is set."""
 from __future__ import annotations
 
 import os
@@ -136,3 +137,12 @@ def test_noise_injector_and_controller_take_the_priority_in_realtime(start_node,
     _wait_log(controller, peer, "realtime loop:")
     _assert_realtime_scheduled(noise, 12)
     _assert_realtime_scheduled(controller, 10)
+
+
+def test_a_vehicle_controller_opts_in(start_node, peer) -> None:
+    plain = start_node(CONTROLLER, vehicle_file="paper_auv", autostart=True)
+    chosen = start_node(CONTROLLER, vehicle_file="paper_auv", autostart=True, realtime_priority=11)
+    _wait_log(plain, peer, "realtime loop: normal scheduling (realtime_priority 0)")
+    assert all(p == os.SCHED_OTHER for p, _ in _policies(plain.proc.pid))
+    _wait_log(chosen, peer, "realtime loop:")
+    _assert_realtime_scheduled(chosen, 11)

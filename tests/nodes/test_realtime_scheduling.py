@@ -63,6 +63,8 @@ def test_priority_choice_by_mode() -> None:
     assert effective_priority(42, "realtime") == 42
     for value in (-1, 0, 42, 99):
         assert effective_priority(value, "lockstep") == 0  # lockstep never changes the scheduling
+    assert effective_priority(-1, "realtime", auto=0) == 0  # a node whose default is normal scheduling
+    assert effective_priority(15, "realtime", auto=0) == 15  # ... takes an explicit priority
 
 
 @pytest.mark.parametrize("bad", [-2, 100, 1000, True])

@@ -20,9 +20,9 @@ Timing: time_mode ('' = the scenario's; realtime without a scenario), control_pe
 scenario's, 0.05 without one), use_sim_time (default true with a scenario, false without), plus
 topic_prefix ('/auv'), wait_for_recorder, startup_timeout, step_timeout; realtime_priority (int, -1)
 and realtime_gc (bool, true), declared by auv_msgs_py.ros_runtime.realtime_scheduling: in realtime,
-from activation on, SCHED_FIFO priority of the process (-1 = 10, 0 = normal; if the OS refuses, a
-warning and normal priority) and the garbage collector run right after each command instead of
-in the middle of a step.
+from activation on, SCHED_FIFO priority of the process (-1 = 10 with a scenario, 0 = normal
+scheduling without one: a vehicle opts in; if the OS refuses, a warning and normal priority) and
+the garbage collector run right after each command instead of in the middle of a step.
 Frames: frame_convention (NED | ENU, default NED), world_frame_id / body_frame_id ('' = odom_ned /
 base_link_frd or odom / base_link). Inputs must carry exactly these ids; others are rejected.
 Safety: autostart (false; true = configure, activate and arm at start: suite runs),
@@ -84,7 +84,12 @@ from auv_msgs_py.ros_runtime.lockstep_gate import PublisherReaders
 from auv_msgs_py.ros_runtime.node_main import EXIT_CONFIG_ERROR, EXIT_OK, NodeExit, run_node
 from auv_msgs_py.ros_runtime.participant import Participant
 from auv_msgs_py.ros_runtime.qos_profiles import topic_qos
-from auv_msgs_py.ros_runtime.realtime_scheduling import RealtimeLoop, declare_realtime_settings, node_logger
+from auv_msgs_py.ros_runtime.realtime_scheduling import (
+    DEFAULT_PRIORITY,
+    RealtimeLoop,
+    declare_realtime_settings,
+    node_logger,
+)
 from auv_msgs_py.ros_runtime.sim_clock import StepClock
 from auv_msgs_py.ros_runtime.wire_conventions import state_from_odometry_values
 from auv_msgs_py.topics import topic_name
@@ -127,7 +132,8 @@ class ControllerNode(LifecycleNode):
     def _setup(self) -> None:
         self.run = Participant(self)
         self.settings = s = read_settings(self)
-        self.realtime = declare_realtime_settings(self)
+        # the suite's simulated chain runs at SCHED_FIFO by default; a vehicle's controller opts in
+        self.realtime = declare_realtime_settings(self, DEFAULT_PRIORITY if s.common.scenario_file is not None else 0)
         self._loop: RealtimeLoop | None = None
         self.common = s.common
         self.run.patience = s.common.step_timeout

@@ -14,7 +14,9 @@ past ``now``: a loop that advances one step per call loses each missed period fo
 
 Parameters (declared by ``declare_realtime_settings``, read only):
   realtime_priority (int, -1): SCHED_FIFO priority 1..99 of every thread of the process in realtime
-      mode; 0 = normal scheduling; -1 = DEFAULT_PRIORITY (10) in realtime mode, 0 in lockstep.
+      mode; 0 = normal scheduling; -1 = the node's default: DEFAULT_PRIORITY (10) for the suite's
+      simulated chain (simulator, noise injector, controller with a scenario), 0 for a controller on
+      a vehicle (no scenario: opt in, the process needs the privilege anyway).
       Lockstep mode never changes the scheduling. If the OS refuses (no CAP_SYS_NICE / RLIMIT_RTPRIO)
       the node logs one warning and runs at normal priority.
   realtime_gc (bool, true): realtime mode: GcPacer (automatic collector off, the due generation
@@ -50,12 +52,12 @@ def check_priority(value: int) -> int:
     return value
 
 
-def effective_priority(value: int, time_mode: str) -> int:
-    """The SCHED_FIFO priority to apply (0 = none): lockstep never, realtime -1 -> DEFAULT_PRIORITY."""
+def effective_priority(value: int, time_mode: str, auto: int = DEFAULT_PRIORITY) -> int:
+    """The SCHED_FIFO priority to apply (0 = none): lockstep never, realtime -1 -> ``auto``."""
     value = check_priority(value)
     if time_mode != "realtime":
         return 0
-    return DEFAULT_PRIORITY if value == AUTO_PRIORITY else value
+    return check_priority(auto) if value == AUTO_PRIORITY else value
 
 
 @dataclass(frozen=True)
@@ -225,13 +227,14 @@ class RealtimeSettings:
 
     priority: int
     gc: bool
+    auto_priority: int = DEFAULT_PRIORITY
 
     def start(self, time_mode: str, log: Callable[[str, str], None]) -> RealtimeLoop | None:
         """In realtime mode: apply the priority and start the GC pacer (None in lockstep). ``log(level,
         text)`` reports the outcome ('info', or 'warning' when the OS refused the priority)."""
         if time_mode != "realtime":
             return None
-        priority = effective_priority(self.priority, time_mode)
+        priority = effective_priority(self.priority, time_mode, self.auto_priority)
         outcome = apply_fifo_priority(priority)
         if priority and not outcome.applied:
             log("warning", outcome.describe())
@@ -243,16 +246,17 @@ class RealtimeSettings:
         return RealtimeLoop(outcome, pacer)
 
 
-def declare_realtime_settings(node: Any) -> RealtimeSettings:
-    """Declare realtime_priority and realtime_gc on ``node`` (read only) and validate them."""
+def declare_realtime_settings(node: Any, auto_priority: int = DEFAULT_PRIORITY) -> RealtimeSettings:
+    """Declare realtime_priority and realtime_gc on ``node`` (read only) and validate them; -1 means
+    ``auto_priority``."""
     from .scenario_params import declare_typed
 
     priority = declare_typed(node, PRIORITY_PARAMETER, AUTO_PRIORITY,
                              f"realtime mode: SCHED_FIFO priority of the process (1..{MAX_PRIORITY}; 0 = normal; "
-                             f"-1 = {DEFAULT_PRIORITY})", True)
+                             f"-1 = {auto_priority})", True)
     paced = declare_typed(node, GC_PARAMETER, True, "realtime mode: collect garbage right after each step "
                                                     "(automatic collector off)", True)
-    return RealtimeSettings(check_priority(priority), paced)
+    return RealtimeSettings(check_priority(priority), paced, check_priority(auto_priority))
 
 
 def node_logger(node: Any) -> Callable[[str, str], None]:

@@ -46,8 +46,9 @@ a late tick delays nothing after it); each tick publishes /clock t_k, x_k, then 
 newest command and wrench received (zero before the first). A tick more than a period late (a
 stall) publishes only the newest due sample: the plant integrates through the others with the
 held command, so simulated time stays locked to the wall clock (rcl's timer would skip the missed
-periods and let simulated time fall behind for good). Exits after publishing step N; the log line
-counts the overruns, the samples integrated through and the largest lateness.
+periods and let simulated time fall behind for good). Exits 0.2 s after publishing step N (so
+lower-priority best-effort readers still take it); the log line counts the overruns, the samples
+integrated through and the largest lateness.
 
 Exit codes: 0 run complete (or SIGINT/SIGTERM); 2 bad scenario file or parameter (one line naming
 the field); 3 peers not matched within startup_timeout or a step's inputs missing for step_timeout;
@@ -95,6 +96,10 @@ from .scenario_sections import read_sim_scenario
 from .step_semantics import measure, plant_step
 
 NODE_NAME = "simulator"
+#: s the realtime simulator keeps running after its last sample: a best-effort reader of lower
+#: priority (recorder, monitor) still takes it from the shared-memory buffer, which goes away with
+#: the process.
+REALTIME_LINGER_S = 0.2
 
 
 class SimulatorNode:
@@ -171,11 +176,13 @@ class SimulatorNode:
         self._step_started = 0.0
         self._run_started = 0.0
         self._timer: Any = None
+        self._summary = ""
         self._deadlines: PeriodicDeadlines | None = None
         self._loop: RealtimeLoop | None = None
         self._overruns = 0
         self._unpublished = 0
         self._max_late_ns = 0
+        self._finished_at: float | None = None
 
     # ------------------------------------------------------------------ node_main protocol
     @property
@@ -332,6 +339,10 @@ class SimulatorNode:
         command and the newest sample goes out, so simulated time stays locked to the wall clock and
         the chain is not handed a burst of stale samples."""
         assert self._deadlines is not None
+        if self._finished_at is not None:
+            if time.monotonic() - self._finished_at >= REALTIME_LINGER_S:
+                self.run.stop(EXIT_OK, self._summary)
+            return
         now = time.monotonic_ns()
         due = self._deadlines.take(now)
         if due == 0 or self.run.exit_code is not None:
@@ -349,10 +360,11 @@ class SimulatorNode:
         self._publish_sample()
         k = self.k
         if k == self.n_steps:
-            self.run.stop(EXIT_OK, f"realtime run complete: {self.n_steps + 1 - self._unpublished} of "
-                                   f"{self.n_steps + 1} samples published; {self._overruns} overrun(s) (a tick "
-                                   f"more than a period late) integrated through {self._unpublished} sample(s); "
-                                   f"largest lateness {self._max_late_ns * 1e-6:.2f} ms")
+            self._finished_at = time.monotonic()
+            self._summary = (f"realtime run complete: {self.n_steps + 1 - self._unpublished} of "
+                             f"{self.n_steps + 1} samples published; {self._overruns} overrun(s) (a tick more "
+                             f"than a period late) integrated through {self._unpublished} sample(s); largest "
+                             f"lateness {self._max_late_ns * 1e-6:.2f} ms")
             return
         if self._integrate(k, self.tau_ext):
             self.k = k + 1
