@@ -12,6 +12,8 @@
    200 Hz scenario (dt 5 ms) of ``--duration`` simulated seconds. Steps/s = samples between the
    first and last /clock over the simulator's publish times of those two messages (DDS source
    timestamps, kept by the recorder in bag_counts.json), so start-up and shutdown are excluded.
+   CPU per step of each process over the same interval (from /proc; robust to other load on the
+   machine, unlike steps/s), and the steps/s those CPU costs allow on this machine's cores.
    Ratio = steps/s / ring laps/s (target >= 0.70); real-time factor = simulated s / wall s.
    Also the five compute nodes alone (started directly, no recorder), timed by a best-effort
    /clock listener, to show what the recorder costs.
@@ -189,21 +191,73 @@ def launch(scenario_file: Path, controller: str, duration: float, out: Path, dom
                           env=child_env(domain), capture_output=True, text=True, timeout=timeout + 120)
 
 
+def _node_cpu(marker: str) -> dict[str, float]:
+    """CPU seconds (user + system, all threads) of every suite node process whose command line holds ``marker``."""
+    tck = os.sysconf("SC_CLK_TCK")
+    out: dict[str, float] = {}
+    for pid in os.listdir("/proc"):
+        if not pid.isdigit():
+            continue
+        try:
+            with open(f"/proc/{pid}/cmdline", "rb") as f:
+                words = f.read().decode(errors="replace").split("\0")
+            if not any(marker in w for w in words):
+                continue
+            names = [w.rsplit("/", 1)[-1] for w in words if w.endswith("_node")]
+            if not names:
+                continue
+            with open(f"/proc/{pid}/stat") as f:
+                fields = f.read().rsplit(")", 1)[1].split()
+            out[names[0]] = out.get(names[0], 0.0) + (int(fields[11]) + int(fields[12])) / tck
+        except (OSError, ValueError, IndexError):
+            continue
+    return out
+
+
+def _cpu_at(series: list[tuple[float, dict[str, float]]], name: str, t: float) -> float:
+    """CPU seconds of node ``name`` at wall time t (linear between samples; first / last sample outside)."""
+    pts = [(w, c[name]) for w, c in series if name in c]
+    if not pts:
+        return 0.0
+    if t <= pts[0][0]:
+        return pts[0][1]
+    for (wa, ca), (wb, cb) in zip(pts, pts[1:]):
+        if wa <= t <= wb:
+            return ca + (cb - ca) * (t - wa) / (wb - wa) if wb > wa else cb
+    return pts[-1][1]
+
+
 def graph_lockstep(scenario: str, controller: str, duration: float, work: Path) -> dict[str, Any]:
+    """Steps/s of the full graph, and CPU per step of each node process between the first and last /clock
+    (sampled from /proc every 50 ms; the recorder's until it exits, as it catches up after the run)."""
     sc = resolve_scenario(scenario, controller, duration, work, realtime=False)
     out = work / "lockstep"
+    domain = random.randint(1, 101)
+    timeout = int(60 + duration * 20)
     started = time.perf_counter()
-    proc = launch(sc, controller, duration, out, random.randint(1, 101), timeout=int(60 + duration * 20))
+    proc = subprocess.Popen(["bash", str(LAUNCH), "--scenario", str(sc), "--controller", controller,
+                             "--duration", str(duration), "--out", str(out), "--domain-id", str(domain),
+                             "--timeout", str(timeout)],
+                            env=child_env(domain), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    series: list[tuple[float, dict[str, float]]] = []
+    while proc.poll() is None and time.perf_counter() - started < timeout + 120:
+        series.append((time.time(), _node_cpu(str(out))))
+        time.sleep(0.05)
+    _, stderr = proc.communicate(timeout=60)
     wall_total = time.perf_counter() - started
     if proc.returncode != 0:
-        raise RuntimeError(f"launch_suite.sh failed ({proc.returncode}):\n{proc.stderr[-3000:]}")
+        raise RuntimeError(f"launch_suite.sh failed ({proc.returncode}):\n{stderr[-3000:]}")
     counts = json.loads((out / controller / "bag_counts.json").read_text())
     first, last = counts["clock_source_first_ns"], counts["clock_source_last_ns"]
     steps = counts["received"]["/clock"] - 1
     seconds = (last - first) * 1e-9
     dt = 0.005
+    t0, t1 = first * 1e-9, last * 1e-9
+    names = sorted({n for _, c in series for n in c})
+    cpu_us = {n: 1e6 * (_cpu_at(series, n, t1 if n != "recorder_node" else float("inf")) - _cpu_at(series, n, t0))
+              / max(steps, 1) for n in names}
     return {"steps": steps, "seconds": seconds, "steps_per_s": steps / seconds, "realtime_factor": steps * dt / seconds,
-            "wall_total_s": wall_total, "messages": counts["total_received"]}
+            "wall_total_s": wall_total, "messages": counts["total_received"], "cpu_us_per_step": cpu_us}
 
 
 NODES = (("disturbance_node", ["-p", "use_sim_time:=true"]), ("noise_node", ["-p", "use_sim_time:=true"]),
@@ -399,6 +453,14 @@ def main() -> int:
                   f"{g['messages']} messages recorded; launch total {g['wall_total_s']:.1f} s)")
             print(f"  ratio to the ring bound: {ratio:.2f}   (target >= 0.70){'' if ratio >= 0.70 else '  BELOW TARGET'}")
             print(f"  real-time factor: {g['realtime_factor']:.1f}x")
+            cpu = g["cpu_us_per_step"]
+            total = sum(cpu.values())
+            print("  CPU per step (us, all threads of each process; the recorder's until it exits):")
+            print("   " + "  ".join(f"{n.removesuffix('_node')} {v:.0f}" for n, v in cpu.items())
+                  + f"  total {total:.0f} -> {os.cpu_count()} cores allow at most "
+                  f"{os.cpu_count() * 1e6 / total if total else float('inf'):.0f} steps/s")
+            print(f"  load average during the bench: {' '.join(f'{x:.2f}' for x in os.getloadavg())} "
+                  f"(other work on the machine slows every number)")
             o = nodes_only_lockstep(args.scenario, args.controller, args.duration, work)
             print(f"compute nodes only (5 processes started directly, no recorder, same scenario):")
             print(f"  {o['steps_per_s']:8.0f} steps/s  ratio to the ring bound {o['steps_per_s'] / ring['laps_per_s']:.2f}"

@@ -133,9 +133,9 @@ class NoiseNode:
         if problem is not None:
             self.node.get_logger().warning(f"ignoring true odometry: {problem}", throttle_duration_sec=5.0)
             return
-        self.step_clock.set(sample.stamp_ns)
         if self.forward:
             self.pub.publish(raw)
+            self.step_clock.set(sample.stamp_ns)  # after the critical-path publish: only logs read it
             if k == self.n_steps:
                 self.run.stop(EXIT_OK, f"published the last sample (k = {k}); exiting")
             return
@@ -144,6 +144,7 @@ class NoiseNode:
         if self.noise_mode == "sensor":
             self._last = x_pub
         self.pub.publish(self.encoder.encode(x_pub, sample.stamp_ns))
+        self.step_clock.set(sample.stamp_ns)
         if k == self.n_steps:
             self.run.stop(EXIT_OK, f"published the last sample (k = {k}); exiting")
 
