@@ -91,13 +91,14 @@ run_lane() {
 }
 
 lane_pids=()
-stop_lanes() {  # SIGTERM to the lanes still running: launch_suite stops its nodes and exits
+# stop_lanes: SIGTERM to each running lane's current launcher (found by its parent, the lane); the
+# launcher stops its nodes and exits, the lane then ends on that failure; waits for all of it.
+stop_lanes() {
     local pid
     for pid in "${lane_pids[@]}"; do
-        pkill -TERM -P "$pid" 2>/dev/null
-        kill -TERM "$pid" 2>/dev/null
+        pkill -TERM -P "$pid" 2>/dev/null || true
     done
-    wait 2>/dev/null
+    wait 2>/dev/null || true
 }
 trap 'echo "run_main: interrupted: stopping the runs" >&2; stop_lanes; exit 130' INT TERM
 for (( lane = 0; lane < jobs; lane++ )); do
@@ -105,12 +106,13 @@ for (( lane = 0; lane < jobs; lane++ )); do
     lane_pids+=($!)
 done
 failed=0
-for pid in "${lane_pids[@]}"; do
-    if ! wait "$pid"; then
-        if [ "$failed" -eq 0 ]; then
-            failed=1
-            stop_lanes
-        fi
+for (( left = ${#lane_pids[@]}; left > 0; left-- )); do
+    status=0
+    wait -n || status=$?  # the first lane to end (the lanes are this script's only children)
+    if [ "$status" -ne 0 ]; then
+        failed=1
+        stop_lanes
+        break
     fi
 done
 trap - INT TERM
