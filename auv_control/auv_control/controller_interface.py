@@ -61,7 +61,9 @@ class SaturatedAllocation:
         self.lower = -self.upper
 
     def __call__(self, tau_c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        f = np.minimum(np.maximum(self.T_inv @ tau_c, self.lower), self.upper)
+        f = self.T_inv @ tau_c
+        np.maximum(f, self.lower, out=f)
+        np.minimum(f, self.upper, out=f)
         return f, self.T @ f
 
 

@@ -175,10 +175,11 @@ class MrafcController(Controller):
         xm_dot, w, G_dir = self._pending  # type: ignore[misc]
         self.x_m = self.x_m + h * xm_dot
         if w is not None:
-            self._G += np.multiply.outer(np.array([h * wj for wj in w]), G_dir)
-            dev = self._G - self._G_star
+            G = self._G
+            G += np.array([h * wj for wj in w])[:, None] * G_dir
+            dev = G - self._G_star
             dev *= dev
-            sq = np.add.reduceat(dev, _K_L_SPLIT, axis=1).T  # (2, n): ||dK_j||^2, ||dL_j||^2
+            sq = np.add.reduceat(dev, _K_L_SPLIT, 1).T  # (2, n): ||dK_j||^2, ||dL_j||^2
             norms = np.sqrt(sq)
             self._K_dev_norm, self._L_dev_norm = norms[0], norms[1]
             if max(sq[1].tolist()) >= 1.0:  # ||L_j - I||_F < 1 guarantees L_j > 0 (Weyl): no check needed
@@ -212,8 +213,9 @@ class MrafcController(Controller):
             # eq. 37-38: K_j' = w_j Bm^T P e (x - x_ref)^T, L_j' = -w_j Bm^T P e r^T with
             # w_j = gain sgn(L_j) mu_j (measured yaw): [K_j' | L_j'] = w_j G_dir
             v = self.BtP @ e
-            np.multiply.outer(v, ex, out=self._K_dir_view)
-            np.multiply.outer(v, self._Kr @ e_m, out=self._L_dir_view)  # Kr e_m = -r, bit for bit
+            v = v[:, None]
+            np.multiply(v, ex, out=self._K_dir_view)
+            np.multiply(v, -r, out=self._L_dir_view)
             G_dir = self._G_dir
             w = [gs * mj for gs, mj in zip(self._gain_sgn, mu_p)]
         self._pending = (xm_dot, w, G_dir)

@@ -121,12 +121,18 @@ class OdometryRoundTrip:
         return wire_reference(eta_ref)
 
 
-def _all_finite(v: np.ndarray) -> bool:
-    """True when every entry is finite: 0 * v_i is 0 for finite entries, NaN for inf and NaN."""
-    return math.isfinite(v @ _ZEROS[v.shape[0]])
+def _all_finite(v: Any) -> bool:
+    """True when every entry is finite (for a (12,) or (6,) array: 0 * v_i is 0 for a finite entry,
+    NaN for inf and NaN, so one dot product with zeros decides)."""
+    if isinstance(v, np.ndarray):
+        zeros = _ZEROS.get(v.shape)
+        if zeros is not None:
+            return math.isfinite(v @ zeros)
+    return bool(np.isfinite(np.asarray(v, dtype=float)).all())
 
 
-_ZEROS = {n: np.zeros(n) for n in (6, 12)}
+_ZEROS = {(12,): np.zeros(12), (6,): np.zeros(6)}
+_N_LOGS = 8  # the per-step logs before the controller's internals in a recorded row
 
 
 def run_closed_loop(plant: Any, controller: Any, reference: Any, x0: np.ndarray, dt: float, n_steps: int,
@@ -216,13 +222,12 @@ def run_closed_loop(plant: Any, controller: Any, reference: Any, x0: np.ndarray,
     logs: dict[str, np.ndarray] = {}
     internals: dict[str, np.ndarray] = {}
     start = 0
-    shapes = dict(zip(internal_keys, internal_shapes))
-    for key, size in layout:
+    for i, (key, size) in enumerate(layout):
         block = np.zeros((done, size)) if rows is None else np.array(rows[:done, start:start + size])
         start += size
-        if key in shapes:
-            internals[key] = block.reshape((done,) + shapes[key])
-        else:
+        if i < _N_LOGS:
             logs[key] = block
+        else:
+            internals[key] = block.reshape((done,) + internal_shapes[i - _N_LOGS])
     return ClosedLoopResult(t=t_log, internals=internals, x_final=x, noise_mode=noise_mode,
                             diverged_at=diverged_at, **logs)
