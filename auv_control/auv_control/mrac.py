@@ -141,5 +141,5 @@ class MracController(Controller):
         k = law.K_I.reshape(144)
         # x_m and s are replaced, never modified, by the next integration: no copies needed
         internals = {"x_ref": x_ref, "x_m": x_m, "e": e, "s": law.s,
-                     "K_I_norm": np.array([math.sqrt(float(np.add.reduce(k * k)))])}
+                     "K_I_norm": np.sqrt(np.add.reduce(k * k, keepdims=True))}
         return u, internals

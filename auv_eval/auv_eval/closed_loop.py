@@ -29,7 +29,7 @@ class ClosedLoopResult:
 
     t: np.ndarray  # (n,) s
     x_true: np.ndarray  # (n, 12) state at t_k
-    x_meas: np.ndarray  # (n, 12) the measured state as published (the controller decodes it, see run_closed_loop)
+    x_meas: np.ndarray  # (n, 12) what the controller's feedback used (odometry_round_trip: as published, before decoding)
     eta_ref: np.ndarray  # (n, 6) reference sample as given by the guidance
     nu_ref: np.ndarray  # (n, 6)
     tau_c: np.ndarray  # (n, 6) demanded generalized force
