@@ -10,9 +10,11 @@ J(eta) and g(eta), so it acts as process noise).
 """
 from __future__ import annotations
 
+import contextlib
+import gc
 import math
 from dataclasses import dataclass, field
-from typing import Any, Callable, Literal
+from typing import Any, Callable, Iterator, Literal
 
 import numpy as np
 
@@ -135,6 +137,18 @@ _ZEROS = {(12,): np.zeros(12), (6,): np.zeros(6)}
 _N_LOGS = 8  # the per-step logs before the controller's internals in a recorded row
 
 
+@contextlib.contextmanager
+def _paused_collector() -> Iterator[None]:
+    """Pause Python's cyclic garbage collector (restored on exit, also after an exception)."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
+
+
 def run_closed_loop(plant: Any, controller: Any, reference: Any, x0: np.ndarray, dt: float, n_steps: int,
                     disturbance: Any = None, noise: Any = None, noise_mode: NoiseMode = "sensor",
                     on_progress: Callable[[int, int], None] | None = None,
@@ -173,7 +187,9 @@ def run_closed_loop(plant: Any, controller: Any, reference: Any, x0: np.ndarray,
     last_meas: np.ndarray | None = None
     diverged_at: int | None = None
     update = controller.update
-    with np.errstate(over="ignore", invalid="ignore"):
+    # the loop allocates many short-lived objects and no reference cycles: the cyclic collector is
+    # paused for it (about 3 % of a run) and restored afterwards
+    with _paused_collector(), np.errstate(over="ignore", invalid="ignore"):
         for k in range(n):
             if not _all_finite(x):
                 diverged_at = k
