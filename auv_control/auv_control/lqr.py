@@ -6,7 +6,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-import scipy.linalg
 
 from auv_msgs_py.config_loading import require
 from auv_control.controller_interface import Controller
@@ -16,7 +15,9 @@ from auv_control.reference_state import ReferenceOptions, reference_state
 
 def lqr(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Continuous LQR: (K, S, eigs) with S the ARE solution, K = R^-1 B^T S, eigs of A - B K."""
-    S = scipy.linalg.solve_continuous_are(A, B, Q, R)
+    from scipy.linalg import solve_continuous_are  # lazy: scipy.linalg costs ~1 s of node start-up
+
+    S = solve_continuous_are(A, B, Q, R)
     K = np.linalg.solve(R, B.T @ S)
     return K, S, np.linalg.eigvals(A - B @ K)
 

@@ -9,10 +9,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.interpolate import CubicSpline
+
+if TYPE_CHECKING:  # scipy.interpolate costs ~1-3 s to import: only arc_length_splines needs it
+    from scipy.interpolate import CubicSpline
 
 from .heading import HeadingLaw, tangent_heading_derivatives
 from .reference import Reference, seconds_from_ns, time_grid_ns
@@ -75,6 +78,8 @@ def arc_length_splines(waypoints: ArrayLike, speeds: float | ArrayLike) -> ArcLe
         bad = int(np.argmin(np.diff(s)))
         raise ValueError(f"waypoints {bad} and {bad + 1} coincide horizontally; s must strictly increase")
     constant = float(v[0]) if np.all(v == v[0]) else None
+    from scipy.interpolate import CubicSpline  # lazy, see the TYPE_CHECKING import
+
     return ArcLengthSplines(
         s_knots=s,
         position=CubicSpline(s, p, axis=0, bc_type="not-a-knot"),
