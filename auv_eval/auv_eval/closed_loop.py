@@ -10,9 +10,11 @@ J(eta) and g(eta), so it acts as process noise).
 """
 from __future__ import annotations
 
+import contextlib
+import gc
 import math
 from dataclasses import dataclass, field
-from typing import Any, Callable, Literal
+from typing import Any, Callable, Iterator, Literal
 
 import numpy as np
 
@@ -29,7 +31,7 @@ class ClosedLoopResult:
 
     t: np.ndarray  # (n,) s
     x_true: np.ndarray  # (n, 12) state at t_k
-    x_meas: np.ndarray  # (n, 12) the measured state as published (the controller decodes it, see run_closed_loop)
+    x_meas: np.ndarray  # (n, 12) what the controller's feedback used (odometry_round_trip: as published, before decoding)
     eta_ref: np.ndarray  # (n, 6) reference sample as given by the guidance
     nu_ref: np.ndarray  # (n, 6)
     tau_c: np.ndarray  # (n, 6) demanded generalized force
@@ -121,12 +123,30 @@ class OdometryRoundTrip:
         return wire_reference(eta_ref)
 
 
-def _all_finite(v: np.ndarray) -> bool:
-    """True when every entry is finite: 0 * v_i is 0 for finite entries, NaN for inf and NaN."""
-    return math.isfinite(v @ _ZEROS[v.shape[0]])
+def _all_finite(v: Any) -> bool:
+    """True when every entry is finite (for a (12,) or (6,) array: 0 * v_i is 0 for a finite entry,
+    NaN for inf and NaN, so one dot product with zeros decides)."""
+    if isinstance(v, np.ndarray):
+        zeros = _ZEROS.get(v.shape)
+        if zeros is not None:
+            return math.isfinite(v @ zeros)
+    return bool(np.isfinite(np.asarray(v, dtype=float)).all())
 
 
-_ZEROS = {n: np.zeros(n) for n in (6, 12)}
+_ZEROS = {(12,): np.zeros(12), (6,): np.zeros(6)}
+_N_LOGS = 8  # the per-step logs before the controller's internals in a recorded row
+
+
+@contextlib.contextmanager
+def _paused_collector() -> Iterator[None]:
+    """Pause Python's cyclic garbage collector (restored on exit, also after an exception)."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
 
 
 def run_closed_loop(plant: Any, controller: Any, reference: Any, x0: np.ndarray, dt: float, n_steps: int,
@@ -167,7 +187,9 @@ def run_closed_loop(plant: Any, controller: Any, reference: Any, x0: np.ndarray,
     last_meas: np.ndarray | None = None
     diverged_at: int | None = None
     update = controller.update
-    with np.errstate(over="ignore", invalid="ignore"):
+    # the loop allocates many short-lived objects and no reference cycles: the cyclic collector is
+    # paused for it (about 3 % of a run) and restored afterwards
+    with _paused_collector(), np.errstate(over="ignore", invalid="ignore"):
         for k in range(n):
             if not _all_finite(x):
                 diverged_at = k
@@ -216,13 +238,12 @@ def run_closed_loop(plant: Any, controller: Any, reference: Any, x0: np.ndarray,
     logs: dict[str, np.ndarray] = {}
     internals: dict[str, np.ndarray] = {}
     start = 0
-    shapes = dict(zip(internal_keys, internal_shapes))
-    for key, size in layout:
+    for i, (key, size) in enumerate(layout):
         block = np.zeros((done, size)) if rows is None else np.array(rows[:done, start:start + size])
         start += size
-        if key in shapes:
-            internals[key] = block.reshape((done,) + shapes[key])
-        else:
+        if i < _N_LOGS:
             logs[key] = block
+        else:
+            internals[key] = block.reshape((done,) + internal_shapes[i - _N_LOGS])
     return ClosedLoopResult(t=t_log, internals=internals, x_final=x, noise_mode=noise_mode,
                             diverged_at=diverged_at, **logs)
