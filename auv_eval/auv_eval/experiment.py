@@ -106,9 +106,14 @@ def build_parts(scenario: Scenario, controller: str | None = None) -> RunParts:
 
 
 def simulate(scenario: Scenario, controller: str | None = None, parts: RunParts | None = None,
-             on_progress: Callable[[int, int], None] | None = None) -> tuple[ClosedLoopResult, RunParts]:
+             on_progress: Callable[[int, int], None] | None = None,
+             odometry_round_trip: bool = False) -> tuple[ClosedLoopResult, RunParts]:
     """Run the closed loop for samples k = 0 .. N (fewer if the state stops being finite: the logs
-    end there and result.diverged_at names the step)."""
+    end there and result.diverged_at names the step). ``odometry_round_trip``: the noise model and
+    the controller see the states as the nodes decode them from nav_msgs/Odometry (quaternion
+    attitude; closed_loop.OdometryRoundTrip), so the run equals the DDS lockstep run bit for bit;
+    off (default), they see the float state, which the batched sweep ensemble reproduces bit for bit
+    (the two differ by rounding: ~1e-15 for the MRAFC, 1e-6 LQR, up to 1e-3 in MRAC's lost spiral)."""
     p = parts or build_parts(scenario, controller)
     sim = scenario.simulation
     ctl: Any = p.controller
@@ -119,7 +124,7 @@ def simulate(scenario: Scenario, controller: str | None = None, parts: RunParts 
     step_progress = None if on_progress is None else (lambda k, n: on_progress(k + 1, n))
     result = run_closed_loop(plant, ctl, p.reference, p.x0, sim.dt, sim.n_steps + 1,
                              disturbance=p.disturbance, noise=p.noise, noise_mode=scenario.noise.mode,
-                             on_progress=step_progress)
+                             on_progress=step_progress, odometry_round_trip=odometry_round_trip)
     return result, p
 
 
@@ -211,7 +216,7 @@ class ControllerRun:
 
 
 def run_controller(scenario: Scenario, controller: str, out_dir: str | Path, *, write_bag: bool = True,
-                   progress: ProgressFactory | None = None) -> ControllerRun:
+                   progress: ProgressFactory | None = None, odometry_round_trip: bool = False) -> ControllerRun:
     """Run ``controller`` on ``scenario`` and write out_dir/{scenario.yaml, metrics.json, bag/}."""
     if controller not in CONTROLLER_NAMES:
         raise ValueError(f"controller must be one of {CONTROLLER_NAMES}, got {controller!r}")
@@ -221,7 +226,7 @@ def run_controller(scenario: Scenario, controller: str, out_dir: str | Path, *, 
     write_resolved(sc, out / "scenario.yaml")
     prog = progress(f"{sc.name}/{controller} simulate") if progress else None
     started = time.perf_counter()
-    result, parts = simulate(sc, controller, on_progress=prog)
+    result, parts = simulate(sc, controller, on_progress=prog, odometry_round_trip=odometry_round_trip)
     sim_seconds = time.perf_counter() - started
     metrics = run_metrics(sc, controller, result, parts)
     metrics["wall_time_simulation_s"] = sim_seconds
@@ -238,12 +243,13 @@ def run_controller(scenario: Scenario, controller: str, out_dir: str | Path, *, 
 
 
 def run_experiment(scenario: Scenario, controllers: Sequence[str], out_dir: str | Path, *, write_bag: bool = True,
-                   progress: ProgressFactory | None = None) -> list[ControllerRun]:
+                   progress: ProgressFactory | None = None, odometry_round_trip: bool = False) -> list[ControllerRun]:
     """Write out_dir/scenario.yaml (resolved) and run each controller into out_dir/<controller>/."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     write_resolved(scenario, out / "scenario.yaml")
-    return [run_controller(scenario, c, out / c, write_bag=write_bag, progress=progress) for c in controllers]
+    return [run_controller(scenario, c, out / c, write_bag=write_bag, progress=progress,
+                           odometry_round_trip=odometry_round_trip) for c in controllers]
 
 
 def stderr_progress(label: str) -> Callable[[int, int], None]:

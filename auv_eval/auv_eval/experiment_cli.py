@@ -1,7 +1,7 @@
 """``auv-experiment``: run scenarios in process (deterministic), resolve scenario files for the nodes, list scenarios.
 
   auv-experiment run --scenario NAME|FILE.yaml --controller lqr|mrac|mrafc|all --profile paper|default
-                     --out DIR [--seed N] [--duration S] [--no-bag]
+                     --out DIR [--seed N] [--duration S] [--no-bag] [--odometry-round-trip]
   auv-experiment resolve --scenario NAME|FILE.yaml --profile paper|default [--controller C] [--seed N]
                      [--duration S] --out FILE
   auv-experiment sweep --scenario NAME|FILE --controller lqr|mrac|mrafc|all --profile paper|default --out DIR
@@ -54,6 +54,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--out", required=True, type=Path, help="output directory")
     run.add_argument("--no-bag", action="store_true", help="skip the bag (metrics.json only)")
     run.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    run.add_argument("--odometry-round-trip", action="store_true",
+                     help="feed the controller the states as the nodes decode them from nav_msgs/Odometry: "
+                          "the bag then equals the DDS lockstep bag bit for bit")
     res = sub.add_parser("resolve", help="write the resolved scenario file (what the nodes read)")
     _scenario_arguments(res, CONTROLLER_CHOICES[:-1])
     res.add_argument("--out", required=True, type=Path, help="resolved scenario file to write")
@@ -98,7 +101,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     sc = resolve_scenario(args.scenario, args.profile, _overrides(args, single))
     controllers = list(CONTROLLER_NAMES) if args.controller == "all" else [sc.controller.name]
     runs = run_experiment(sc, controllers, args.out, write_bag=not args.no_bag,
-                          progress=None if args.quiet else stderr_progress)
+                          progress=None if args.quiet else stderr_progress,
+                          odometry_round_trip=args.odometry_round_trip)
     summary = {r.controller: {"rms": r.metrics["rms"], "diverged": r.metrics["diverged"],
                               "saturation_fraction": r.metrics["saturation_fraction"],
                               "dir": str(r.out_dir)} for r in runs}

@@ -8,10 +8,10 @@ once, and agree with the in-process bag message by message within 1e-12 in every
 metrics.json from the bag must give the runner's numbers.
 
 The measured odometry carries the noise model's covariance in both bags (runner: bag_writer's
-RunRecord.measured_covariance). One difference is known and kept visible as a strict xfail (it
-passes once fixed upstream): the payloads are not bit-identical because the controller node reads
-the attitude back from the odometry quaternion while the in-process controller gets the Euler
-angles directly (differences of a few 1e-16 that grow to ~1e-13 within 1.5 s).
+RunRecord.measured_covariance). By default the in-process controller gets the Euler angles while
+the controller node reads the attitude back from the odometry quaternion (differences of a few
+1e-16 that grow to ~1e-13 within 1.5 s); ``auv-experiment run --odometry-round-trip`` feeds it the
+states as the nodes decode them, and its bag equals the DDS bag bit for bit.
 """
 from __future__ import annotations
 
@@ -48,6 +48,7 @@ class Runs:
     controller: str
     launch_dir: Path
     in_process_dir: Path
+    wire_dir: Path
     launch: subprocess.CompletedProcess
     leftovers: list[tuple[int, str]]
 
@@ -83,7 +84,11 @@ def runs(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactor
         cmd += ["--seed", str(seed)]
     ref = subprocess.run(cmd, env=ros_env(0), capture_output=True, text=True, timeout=120)
     assert ref.returncode == 0, ref.stderr
-    return Runs(controller, out, root / "in_process", proc, leftovers)
+    wire_cmd = [a if a != str(root / "in_process") else str(root / "in_process_wire") for a in cmd]
+    wire = subprocess.run(wire_cmd + ["--odometry-round-trip"], env=ros_env(0), capture_output=True, text=True,
+                          timeout=120)
+    assert wire.returncode == 0, wire.stderr
+    return Runs(controller, out, root / "in_process", root / "in_process_wire", proc, leftovers)
 
 
 @pytest.mark.ros
@@ -149,8 +154,6 @@ def test_measured_odometry_covariance_matches_the_runner(runs: Runs) -> None:
 
 
 @pytest.mark.ros
-@pytest.mark.xfail(strict=True, reason="gap: the controller node reads the attitude back from the odometry "
-                                       "quaternion, the in-process controller gets the Euler angles (~1e-16 steps)")
-def test_the_dds_bag_is_bit_identical_to_the_in_process_bag(runs: Runs) -> None:
-    cmp = runs.comparison()
+def test_the_dds_bag_is_bit_identical_to_the_in_process_bag_with_the_odometry_round_trip(runs: Runs) -> None:
+    cmp = compare_bags(runs.bag, runs.wire_dir / runs.controller / "bag", ignore=[DIAGNOSTICS])
     assert cmp.identical, cmp.summary()
