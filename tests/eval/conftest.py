@@ -8,7 +8,6 @@ AUV_MRAFC_CACHE_DIR: a per-session temporary directory keeps the tests off the u
 from __future__ import annotations
 
 import os
-import subprocess
 import sys
 import tempfile
 from pathlib import Path
@@ -28,21 +27,6 @@ for _pkg in PACKAGES:
 
 _CACHE = tempfile.mkdtemp(prefix="auv_mrafc_lmi_cache_")
 os.environ["AUV_MRAFC_CACHE_DIR"] = _CACHE
-
-
-def cli_env() -> dict[str, str]:
-    """Environment for a child `python -m auv_eval.experiment_cli`: the venv re-executes itself once
-    to set LD_LIBRARY_PATH, which an inherited _ROS_WHEELS_BOOTSTRAP_COMPLETE would skip."""
-    env = {k: v for k, v in os.environ.items() if k != "_ROS_WHEELS_BOOTSTRAP_COMPLETE"}
-    env["AUV_MRAFC_CACHE_DIR"] = _CACHE
-    env["PYTHONPATH"] = os.pathsep.join(str(REPO / p) for p in PACKAGES)
-    return env
-
-
-def run_cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
-    """Run `auv-experiment ARGS` in a fresh interpreter (a separate process, like a user's shell)."""
-    return subprocess.run([sys.executable, "-m", "auv_eval.experiment_cli", *args], capture_output=True,
-                          text=True, env=cli_env(), cwd=str(cwd or REPO), timeout=600)
 
 
 @pytest.fixture(scope="session")

@@ -16,7 +16,7 @@ from auv_eval.experiment import run_controller
 from auv_eval.metrics import read_metrics_json
 from auv_eval.scenario import Overrides, read_resolved, resolve_scenario
 
-from conftest import run_cli
+from experiment_cli_process import run_cli
 
 DURATION = 1.0  # s: N = 200 steps, 201 samples
 DT_NS = 5_000_000

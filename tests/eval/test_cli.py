@@ -8,7 +8,7 @@ import yaml
 
 from auv_eval.scenario import Overrides, load_scenario_source, read_resolved, resolve_scenario
 
-from conftest import run_cli
+from experiment_cli_process import run_cli
 
 
 def _one_line_error(proc) -> str:
