@@ -285,10 +285,12 @@ def build_report(runs: Runs, extras: dict[str, Any], linear: dict[str, np.ndarra
         "scipy-ARE implementation to land at about x +6 %, y -5 %, z -1 %, phi +19 %, theta 0 %, psi -2 %. Where "
         "the vehicle goes after it loses the spiral is decided by the reference generator's choice at the 250 "
         "samples where s_check lies exactly halfway between two grid points (0.61 mm per step on the 1 mm grid): "
-        "advancing s_check by each step's time difference v (t_{i+1} - t_i), the reading MODEL.md 6's runs follow, "
-        "instead of by the constant v dt picks the other neighbour at 132 of them, and with it this loop lands on "
-        "MODEL.md's deviations on every axis (tests/control/test_reproduction.py::"
-        "test_lqr_table_i_with_time_step_schedule); with the constant v dt it loses the path elsewhere.",
+        "auv_guidance advances s_check by each step's time difference v (t_{i+1} - t_i) (MODEL.md 3), and with it "
+        "this loop lands on MODEL.md's deviations on every axis within 1 percentage point "
+        "(tests/control/test_reproduction.py::test_lqr_table_i_lands_on_model_md_deviations); advancing it by the "
+        "constant v dt picks the other neighbour at 132 of those samples, and the loop then loses the path "
+        "elsewhere (x 3.65 m, y 2.29 m). phi stays +19 %, outside the 15 % this project set itself, exactly as "
+        "MODEL.md states for a faithful implementation.",
         "- Sensitivity of the same law on the same spiral (paper profile, Table I scenario; psi unwrapped as "
         "the authors):",
         "",
@@ -302,8 +304,8 @@ def build_report(runs: Runs, extras: dict[str, Any], linear: dict[str, np.ndarra
         "",
         "  The loop sits at a bifurcation: whether and where the saturated vehicle loses the spiral depends on "
         "details at the 1e-3 level (integrator, the 0.4 % difference between the generator speeds 0.122 and "
-        "0.12246 m/s). One of these variants lands within a few percent of the published row on every axis, "
-        "the others lose the path elsewhere and differ by up to several hundred percent in x. The published row "
+        "0.12246 m/s, the reference ties). Some of these variants land within a few percent of the published row on "
+        "most axes, the others lose the path elsewhere and differ by up to several hundred percent in x. The published row "
         "is therefore one realisation of a chaotic loop, not a number to match. Our Riccati solution is accurate "
         "to rounding (a Newton-Kleinman step moves K by 3e-14 of max |K|) and a 1e-12 change of K moves no RMS by "
         "more than 1e-7, so between two scipy-ARE implementations it is the reference ties, not the ARE solve, "
