@@ -147,6 +147,11 @@ def _joint_state(arrays: Any, fld: str) -> tuple[NDArray[np.int64], tuple[str, .
     return t, names, values
 
 
+class StampMismatch(ValueError):
+    """A per-sample topic's header stamps are not the true odometry's (a realtime bag: missed samples,
+    keep-alive commands repeating a stamp); bag_reading.metrics_document then aligns a copy."""
+
+
 def read_run_arrays(path: str | os.PathLike[str], prefix: str = DEFAULT_PREFIX) -> RunArrays:
     """Arrays of a run bag: states, reference, wrenches, thrusts and the labelled controller internals.
 
@@ -198,13 +203,13 @@ def run_arrays_of(bag: Any, prefix: str = DEFAULT_PREFIX) -> RunArrays:
     for other, what in ((t_meas, "odom_measured"), (t_ref, "reference_state"), (t_cmd, "commanded_wrench"),
                         (t_dist, "disturbance_wrench"), (t_thr, "thruster_forces_stamped")):
         if not np.array_equal(other, t_ns):
-            raise ValueError(f"{what} stamps do not match odom_true stamps")
+            raise StampMismatch(f"{what} stamps do not match odom_true stamps")
     labelled: dict[str, tuple[tuple[str, ...], NDArray[np.float64]]] = {}
     for key in LABELLED_KEYS:
         if name[key] in arrays:
             t_l, labels, values = _joint_state(decoded(key), "position")
             if not np.array_equal(t_l, t_ns):
-                raise ValueError(f"{key} stamps do not match odom_true stamps")
+                raise StampMismatch(f"{key} stamps do not match odom_true stamps")
             labelled[key] = (labels, values)
     path_t = path_eta = None
     path_raw = raw.get(name["reference_path"])
@@ -226,5 +231,5 @@ def read_topic_list(path: str | os.PathLike[str]) -> dict[str, str]:
         return {c.topic: c.msgtype for c in reader.connections}
 
 
-__all__ = ["LABELLED_KEYS", "RUN_TOPIC_KEYS", "RawMessage", "RunArrays", "continuous_angles", "iter_decoded", "read_decoded", "read_raw_messages",
+__all__ = ["LABELLED_KEYS", "RUN_TOPIC_KEYS", "RawMessage", "RunArrays", "StampMismatch", "continuous_angles", "iter_decoded", "read_decoded", "read_raw_messages",
            "read_run_arrays", "read_topic_list", "run_arrays_of"]

@@ -39,7 +39,7 @@ from numpy.typing import NDArray
 from auv_msgs_py.cdr import jazzy_typestore
 from auv_msgs_py.topics import DEFAULT_PREFIX, TOPICS
 
-from .bag_reader import RunArrays, read_raw_messages, read_run_arrays, run_arrays_of
+from .bag_reader import RunArrays, StampMismatch, read_raw_messages, read_run_arrays, run_arrays_of
 
 #: Topics that are not one message per sample: the path (once) and the nodes' health messages.
 NON_SAMPLE_TOPIC_KEYS: tuple[str, ...] = ("reference_path", "diagnostics")
@@ -357,7 +357,9 @@ def aligned_copy(bag: Path, dst: Path, prefix: str = DEFAULT_PREFIX) -> tuple[in
     """Copy of ``bag`` at ``dst`` with every per-sample topic cut to the samples present on all of them.
 
     Controller-internal topics are cut the same way when they cover those samples, else left out
-    (a run-time switch of law). Returns (samples kept, notes).
+    (a run-time switch of law). A stamp seen twice on a topic (a realtime controller's keep-alive
+    repeating the newest stamp) keeps its first message, the law's answer to that sample. Returns
+    (samples kept, notes).
     """
     raw = read_raw_messages(bag)
     internals = {TOPICS[k].resolve(prefix) for k in CONTROLLER_INTERNAL_KEYS}
@@ -371,10 +373,20 @@ def aligned_copy(bag: Path, dst: Path, prefix: str = DEFAULT_PREFIX) -> tuple[in
         if not msgs:
             continue
         if topic in internals and not common <= {m.timestamp for m in msgs}:
-            notes.append(f"{topic} covers only part of the run (run-time switch of law): left out")
+            notes.append(f"{topic} misses some of those samples (run-time switch of law, or realtime): left out")
             continue
         cut = _sample_topic(topic, prefix)
-        keep[topic] = (msgs[0].msgtype, [(m.timestamp, m.data) for m in msgs if not cut or m.timestamp in common])
+        kept: list[tuple[int, bytes]] = []
+        seen: set[int] = set()
+        for m in msgs:
+            if cut and (m.timestamp not in common or m.timestamp in seen):
+                continue
+            seen.add(m.timestamp)
+            kept.append((m.timestamp, m.data))
+        repeats = sum(1 for m in msgs if m.timestamp in common) - len(kept) if cut else 0
+        if repeats:
+            notes.append(f"{topic}: {repeats} repeated stamp(s) (keep-alive), first message kept")
+        keep[topic] = (msgs[0].msgtype, kept)
     write_bag(dst, keep, prefix)
     return len(common), notes
 
@@ -408,7 +420,10 @@ def metrics_document(bag: str | Path, scenario_file: str | Path, extra: Mapping[
         n_true = counts.get(TOPICS["odom_true"].resolve(prefix), 0)
         aligned = all(n == n_true for t, n in counts.items() if _sample_topic(t, prefix))
         if aligned:  # the usual case: one read of the needed topics
-            run = run_arrays_of(opened, prefix)
+            try:
+                run = run_arrays_of(opened, prefix)
+            except StampMismatch:  # equal counts, other stamps (a realtime bag): align a copy below
+                aligned = False
     if not aligned:
         with tempfile.TemporaryDirectory(prefix="bag_metrics_") as tmp:
             source = Path(tmp) / "bag"
@@ -501,7 +516,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     c.add_argument("--bag", required=True, type=Path)
     c.add_argument("--scenario", required=True, type=Path)
     args = p.parse_args(argv)
-    return _cmd_metrics(args) if args.command == "metrics" else _cmd_check(args)
+    try:
+        return _cmd_metrics(args) if args.command == "metrics" else _cmd_check(args)
+    except (OSError, ValueError) as exc:  # unreadable bag or scenario, stamps that cannot be aligned
+        print(f"bag_reading: {args.bag}: {exc}", file=sys.stderr)
+        return 1
 
 
 __all__ = [
