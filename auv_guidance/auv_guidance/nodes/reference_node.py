@@ -42,7 +42,7 @@ import numpy as np
 from auv_msgs_py import conversions as conv
 from auv_msgs_py.config_loading import ConfigError, build_dataclass
 from auv_msgs_py.ros_runtime.cdr_codecs import OdometryEncoder, decode_clock_ns
-from auv_msgs_py.ros_runtime.lead_pacing import LeadPacing
+from auv_msgs_py.ros_runtime.lead_pacing import LeadPacing, declare_lead_parameters
 from auv_msgs_py.ros_runtime.lockstep_gate import PublisherReaders
 from auv_msgs_py.ros_runtime.node_main import EXIT_OK, run_node
 from auv_msgs_py.ros_runtime.participant import Participant
@@ -61,12 +61,6 @@ from ..guidance_config import RegulationSpec, SpiralSpec, build_reference
 from ..reference import Reference
 
 NODE_NAME = "guidance"
-#: Samples published ahead of /clock (lockstep); at most MAX_LEAD_STEPS, as the readers (lockstep
-#: QoS: keep last 10) must hold every sample not yet taken: samples k .. k + lead.
-DEFAULT_LEAD_STEPS = 8
-MAX_LEAD_STEPS = 9
-#: s between timed takes of /clock while the lead lasts (lead_pacing.py).
-DEFAULT_POLL_PERIOD_S = 0.003
 TRAJECTORY_KINDS: tuple[str, ...] = ("spiral", "regulation")
 #: Poses of the path message by default (auv_eval's bag writer: PATH_MAX_POSES).
 DEFAULT_PATH_MAX_POSES = 1000
@@ -134,17 +128,10 @@ class ReferenceNode:
         if mode not in ("lockstep", "realtime"):
             raise ConfigError("time_mode", f"must be 'lockstep', 'realtime' or '', got {mode!r}")
         max_poses = declare_typed(node, "path_max_poses", DEFAULT_PATH_MAX_POSES, "poses in the path message", True)
-        lead = declare_typed(node, "lead_steps", DEFAULT_LEAD_STEPS, "lockstep: publish sample k + lead_steps on /clock t_k", True)
-        if not 0 <= lead <= MAX_LEAD_STEPS:
-            raise ConfigError("lead_steps", f"must be in [0, {MAX_LEAD_STEPS}] (the readers keep the last "
-                                            f"{MAX_LEAD_STEPS + 1} samples), got {lead}")
-        self.poll_period = declare_typed(node, "poll_period", DEFAULT_POLL_PERIOD_S,
-                                         "lockstep, lead_steps >= 2: take /clock every poll_period s while the "
-                                         "lead lasts that long (0 = wake for every /clock)", True)
-        if not self.poll_period >= 0.0:
-            raise ConfigError("poll_period", f"must be >= 0, got {self.poll_period!r}")
+        lead = declare_lead_parameters(node, mode, "sample k + lead_steps")
+        self.poll_period = lead.poll_period
         self.pacing: LeadPacing | None = None
-        self.lead = lead if mode == "lockstep" else 0
+        self.lead = lead.lead
         self._next = 0  # next sample to publish (lead > 0)
         if max_poses < 2:
             raise ConfigError("path_max_poses", f"must be >= 2, got {max_poses}")

@@ -12,7 +12,42 @@ set_wakes + set_max_wait); at a faster rate, at start-up and when no rate is kno
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 from typing import Any
+
+from auv_msgs_py.config_loading import ConfigError
+
+#: Samples published ahead of /clock (lockstep); at most MAX_LEAD_STEPS, as the readers (lockstep
+#: QoS: keep last 10) must hold every sample not yet taken: samples k .. k + lead.
+DEFAULT_LEAD_STEPS = 8
+MAX_LEAD_STEPS = 9
+#: s between timed takes of /clock while the lead lasts.
+DEFAULT_POLL_PERIOD_S = 0.003
+
+
+@dataclass(frozen=True)
+class LeadParameters:
+    """``lead_steps`` (0 outside lockstep) and ``poll_period`` of a node that runs ahead."""
+
+    lead: int
+    poll_period: float
+
+
+def declare_lead_parameters(node: Any, mode: str, what: str) -> LeadParameters:
+    """Declare and check ``lead_steps`` and ``poll_period`` (read-only; a bad value is a ConfigError
+    naming the parameter). ``what`` says what is published ahead, for the parameter description."""
+    from auv_msgs_py.ros_runtime.scenario_params import declare_typed
+
+    lead = declare_typed(node, "lead_steps", DEFAULT_LEAD_STEPS, f"lockstep: publish {what} on /clock t_k", True)
+    if not 0 <= lead <= MAX_LEAD_STEPS:
+        raise ConfigError("lead_steps", f"must be in [0, {MAX_LEAD_STEPS}] (the readers keep the last "
+                                        f"{MAX_LEAD_STEPS + 1} samples), got {lead}")
+    poll_period = declare_typed(node, "poll_period", DEFAULT_POLL_PERIOD_S,
+                                "lockstep, lead_steps >= 2: take /clock every poll_period s while the "
+                                "lead lasts that long (0 = wake for every /clock)", True)
+    if not poll_period >= 0.0:
+        raise ConfigError("poll_period", f"must be >= 0, got {poll_period!r}")
+    return LeadParameters(lead if mode == "lockstep" else 0, float(poll_period))
 
 
 class LeadPacing:

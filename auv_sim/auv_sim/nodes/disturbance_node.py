@@ -35,7 +35,7 @@ from typing import Any, Sequence
 
 from auv_msgs_py.config_loading import ConfigError
 from auv_msgs_py.ros_runtime.cdr_codecs import WrenchStampedEncoder, decode_clock_ns
-from auv_msgs_py.ros_runtime.lead_pacing import LeadPacing
+from auv_msgs_py.ros_runtime.lead_pacing import LeadPacing, declare_lead_parameters
 from auv_msgs_py.ros_runtime.lockstep_gate import PublisherReaders
 from auv_msgs_py.ros_runtime.node_main import EXIT_OK, run_node
 from auv_msgs_py.ros_runtime.participant import Participant
@@ -48,12 +48,6 @@ from .scenario_sections import read_sim_scenario
 from .step_semantics import external_wrench
 
 NODE_NAME = "disturbance_injector"
-#: Samples published ahead of /clock (lockstep); at most MAX_LEAD_STEPS, as the readers (lockstep
-#: QoS: keep last 10) must hold every sample not yet taken: samples k .. k + lead.
-DEFAULT_LEAD_STEPS = 8
-MAX_LEAD_STEPS = 9
-#: s between timed takes of /clock while the lead lasts (lead_pacing.py).
-DEFAULT_POLL_PERIOD_S = 0.003
 
 
 class DisturbanceNode:
@@ -86,18 +80,10 @@ class DisturbanceNode:
         self.disturbance = scenario.disturbance_model()
         self.dt_ns = sim.dt_ns
         self.n_steps = sim.n_steps
-        lead = declare_typed(node, "lead_steps", DEFAULT_LEAD_STEPS, "lockstep: publish the wrench of step k + lead_steps on /clock t_k",
-                             True)
-        if not 0 <= lead <= MAX_LEAD_STEPS:
-            raise ConfigError("lead_steps", f"must be in [0, {MAX_LEAD_STEPS}] (the readers keep the last "
-                                            f"{MAX_LEAD_STEPS + 1} samples), got {lead}")
-        self.poll_period = declare_typed(node, "poll_period", DEFAULT_POLL_PERIOD_S,
-                                         "lockstep, lead_steps >= 2: take /clock every poll_period s while the "
-                                         "lead lasts that long (0 = wake for every /clock)", True)
-        if not self.poll_period >= 0.0:
-            raise ConfigError("poll_period", f"must be >= 0, got {self.poll_period!r}")
+        lead = declare_lead_parameters(node, mode, "the wrench of step k + lead_steps")
+        self.poll_period = lead.poll_period
         self.pacing: LeadPacing | None = None
-        self.lead = lead if mode == "lockstep" else 0
+        self.lead = lead.lead
         self._next = 0
         frames = declare_frame_convention(node)
         self.encoder = WrenchStampedEncoder(frames.body_frame, convention=frames.convention)
