@@ -19,12 +19,14 @@ measurements), ``record_diagnostics`` (true; /diagnostics carries the nodes' hea
 whose number depends on the nodes, not on the simulation), ``batch_period`` (0.005 s; with the
 process niceness DEFAULT_NICENESS it keeps the recorder off the lockstep critical path).
 SIGINT / SIGTERM: take what DDS still holds, close the bag (summary + metadata.yaml), write the
-counts, exit 0.
+counts, exit 0. A message it cannot read (not plain CDR, truncated) is not written and does not stop
+the recording: it is counted under ``rejected`` in the counts file, with one warning per topic.
 """
 from __future__ import annotations
 
 import os
 import signal
+import struct
 import sys
 import time
 from pathlib import Path
@@ -35,6 +37,7 @@ from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
+from rosbags.serde.errors import SerdeError
 
 from auv_msgs_py.qos import qos_settings
 from auv_msgs_py.topics import DEFAULT_PREFIX, PREFIX_PARAMETER, TopicSpec, concrete_topics
@@ -240,10 +243,21 @@ class RecorderNode(Node):
             if handle.pointer in ready:
                 msg_type = sub.msg_type
                 while (taken := handle.take_message(msg_type, True)) is not None:
-                    handler(taken[0], taken[1])
+                    try:
+                        handler(taken[0], taken[1])
+                    except UNREADABLE_PAYLOAD as exc:  # count it, keep recording the rest
+                        self._reject(sub.topic_name, exc)
                     n += 1
         self.messages_taken += n
         return n
+
+    def _reject(self, topic: str, exc: Exception) -> None:
+        """A message that cannot be recorded (not plain CDR, too short for its stamp): counted in the
+        counts file's ``rejected``, warned about once per topic, never written."""
+        rejected = self.writer.counter.rejected
+        rejected[topic] = rejected.get(topic, 0) + 1
+        if rejected[topic] == 1:
+            self.get_logger().warning(f"{topic}: message not recorded ({exc}); further ones are only counted")
 
     def close(self) -> dict[str, int]:
         """Write held header-less messages, close the bag, log and return the per-topic counts."""
@@ -264,6 +278,11 @@ class RecorderNode(Node):
             f"{self.writer.chunks_closed} periodic chunk flushes, {time.process_time():.2f} s CPU)\n"
             + "\n".join(lines))
         return written
+
+
+#: What reading a malformed payload raises (stamp: ValueError; canonical CDR: rosbags' SerdeError,
+#: struct.error or IndexError on a truncated buffer): such a message is counted and skipped.
+UNREADABLE_PAYLOAD: tuple[type[Exception], ...] = (ValueError, IndexError, struct.error, SerdeError)
 
 
 def _unused_callback(_msg: Any) -> None:

@@ -173,3 +173,34 @@ def test_a_missing_bag_path_is_a_one_line_configuration_error(domain_id: int) ->
     assert proc.stderr.strip().splitlines()[-1] == (
         "recorder_node: configuration error: parameter bag_path is required (a directory that does not exist yet)")
     assert "Traceback" not in proc.stderr
+
+
+def test_an_unreadable_message_is_counted_and_skipped_and_recording_goes_on(
+        tmp_path: Path, domain_id: int, publisher: Publisher) -> None:
+    """A payload that is not plain CDR (encapsulation 0x0007) or too short for its stamp is not
+    written and does not stop the recorder: counted per topic in the counts file's ``rejected``."""
+    bag = tmp_path / "bag"
+    rec = start_recorder(bag, domain_id)
+    try:
+        publisher.wait_for_recorder()
+        n = 50
+        for k in range(n):
+            publisher.step(k)
+            if k == 10:
+                publisher.pubs[ODOM].publish(b"\x00\x07\x00\x00" + bytes(40))  # not plain CDR
+                publisher.pubs[ODOM].publish(b"\x00\x01\x00\x00\x01")  # too short for a stamp
+        time.sleep(0.5)
+        rec.send_signal(signal.SIGTERM)
+        out, _ = rec.communicate(timeout=20)
+    finally:
+        if rec.poll() is None:
+            rec.kill()
+            rec.wait()
+    assert rec.returncode == 0, out
+    assert "message not recorded" in out
+    import json
+
+    counts = json.loads((tmp_path / "bag_counts.json").read_text())
+    assert counts["rejected"] == {ODOM: 2}
+    assert counts["written"][ODOM] == n and counts["received"][ODOM] == n + 2  # received = written + rejected
+    assert sample_report(bag, DT_NS)[ODOM].complete

@@ -52,6 +52,8 @@ class TopicCounter:
 
     received: dict[str, int] = field(default_factory=dict)
     written: dict[str, int] = field(default_factory=dict)
+    #: messages not written because they could not be read (e.g. not plain CDR, too short for a stamp)
+    rejected: dict[str, int] = field(default_factory=dict)
 
 
 class ChunkedBagWriter:
@@ -167,6 +169,7 @@ class ChunkedBagWriter:
             "written": dict(self.counter.written),
             "total_received": sum(self.counter.received.values()),
             "total_written": sum(self.counter.written.values()),
+            "rejected": dict(self.counter.rejected),
             **self.extra,
         }
 
