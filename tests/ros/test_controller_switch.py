@@ -4,7 +4,8 @@ the launch script runs LQR, and find the switch in the bag.
 
 LQR has no internal states; MRAFC publishes its reference model, memberships and adaptive-gain
 norms every step. So the bag must show those topics starting exactly at the switch step and
-running to the end, while before the switch the commands equal an LQR-only in-process run.
+running to the end, while before the switch the commands equal an LQR-only in-process run bit for bit
+(`auv-experiment run --odometry-round-trip`: the states as the nodes decode them).
 """
 from __future__ import annotations
 
@@ -97,14 +98,15 @@ def test_a_run_time_switch_from_lqr_to_mrafc_shows_in_the_bag(tmp_path: Path, la
     assert report[CMD].count == n_samples and report[CMD].complete
 
     ref = tmp_path / "lqr_only"
+    # the in-process run sees the states as the nodes decode them: before the switch, the same bits
     proc = subprocess.run([str(VENV_BIN / "auv-experiment"), "run", "--scenario", "paper_ideal", "--controller", "lqr",
-                           "--duration", str(DURATION), "--out", str(ref), "--quiet"],
+                           "--duration", str(DURATION), "--out", str(ref), "--quiet", "--odometry-round-trip"],
                           env=ros_env(0), capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     ours = np.array([conv.wrench_stamped_to_wrench(m) for _, m in read_decoded(bag, [CMD])[CMD]])
     lqr = np.array([conv.wrench_stamped_to_wrench(m) for _, m in read_decoded(ref / "lqr" / "bag", [CMD])[CMD]])
     before = np.abs(ours[:k_switch] - lqr[:k_switch]).max()
     after = np.abs(ours[k_switch:] - lqr[k_switch:]).max(axis=1)
-    assert before <= 1e-12, before
+    assert before == 0.0, before
     assert after[0] > 1e-6  # the first MRAFC command is not LQR's
     assert np.median(after) > 1e-3
