@@ -73,6 +73,12 @@ class Peer:
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
 
+    def settle(self, seconds: float) -> None:
+        """Spin for ``seconds`` (discovery traffic flows) whatever arrives."""
+        deadline = time.monotonic() + seconds
+        while time.monotonic() < deadline:
+            self.executor.spin_once(timeout_sec=0.02)
+
     def spin_until(self, condition: Callable[[], bool], timeout: float, what: str = "condition") -> None:
         deadline = time.monotonic() + timeout
         while not condition():

@@ -12,7 +12,7 @@ from rosgraph_msgs.msg import Clock
 from auv_guidance.guidance_config import RegulationSpec, SetPoint, SpiralSpec, build_reference
 from auv_msgs_py import conversions as conv
 from auv_msgs_py.ros_runtime.qos_profiles import topic_qos
-from node_test_helpers import lockstep_qos, wait_exit, wait_readers
+from node_test_helpers import lockstep_qos, wait_exit, wait_readers, wait_writers
 
 pytestmark = pytest.mark.ros
 MODULE = "auv_guidance.nodes.reference_node"
@@ -30,6 +30,12 @@ def _drive(start_node, peer, scenario_file, n: int, lead: int = 1) -> tuple[list
     sub = peer.node.create_subscription(Odometry, "/auv/guidance/reference", refs.append, lockstep_qos())
     clock = peer.node.create_publisher(Clock, "/clock", topic_qos("clock", "lockstep"))
     wait_readers(peer, clock)  # the node subscribes to /clock once its reference has a reader
+    # Matching is per direction: our writer knowing the node's reader (above) does not mean the node's
+    # /clock reader knows our writer yet; the suspected cause of a one-off CI timeout with lead 0 (the
+    # first /clock or reference never arrived). Our reader must know the node's writer, and the node's
+    # reader gets a moment to match ours.
+    wait_writers(peer, sub)
+    peer.settle(0.3)
     peer.spin_until(lambda: len(refs) == lead, 10.0, f"the {lead} samples published ahead")
     for k in range(n + 1 - lead):
         clock.publish(conv.ns_to_clock(k * DT_NS))
