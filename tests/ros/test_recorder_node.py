@@ -10,7 +10,7 @@ import signal
 import subprocess
 import time
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any, Callable, Iterator
 
 import numpy as np
 import pytest
@@ -90,19 +90,12 @@ def start_recorder(bag: Path, domain: int) -> subprocess.Popen:
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
 
 
-def test_sigterm_closes_the_bag_with_every_message_stamped_in_simulated_time(
-        tmp_path: Path, domain_id: int, publisher: Publisher) -> None:
-    bag = tmp_path / "bag"
-    rec = start_recorder(bag, domain_id)
+def record_then_sigterm(bag: Path, domain: int, publisher: Publisher, publish: Callable[[], None]) -> tuple[int, str]:
+    """Start the recorder, run ``publish`` once it is matched, stop it with SIGTERM: (exit code, output)."""
+    rec = start_recorder(bag, domain)
     try:
         publisher.wait_for_recorder()
-        path = conv.eta_samples_to_path(np.ones((4, 6)), np.arange(4) * DT_NS, header_stamp_ns=0)
-        publisher.publish(PATH, path)
-        n = 400
-        for k in range(n):
-            publisher.step(k)
-            if k % 50 == 0:
-                time.sleep(0.005)
+        publish()
         time.sleep(0.5)
         rec.send_signal(signal.SIGTERM)
         out, _ = rec.communicate(timeout=20)
@@ -110,7 +103,23 @@ def test_sigterm_closes_the_bag_with_every_message_stamped_in_simulated_time(
         if rec.poll() is None:
             rec.kill()
             rec.wait()
-    assert rec.returncode == 0, out
+    return rec.returncode, out
+
+
+def test_sigterm_closes_the_bag_with_every_message_stamped_in_simulated_time(
+        tmp_path: Path, domain_id: int, publisher: Publisher) -> None:
+    bag = tmp_path / "bag"
+    n = 400
+
+    def publish() -> None:
+        publisher.publish(PATH, conv.eta_samples_to_path(np.ones((4, 6)), np.arange(4) * DT_NS, header_stamp_ns=0))
+        for k in range(n):
+            publisher.step(k)
+            if k % 50 == 0:
+                time.sleep(0.005)
+
+    code, out = record_then_sigterm(bag, domain_id, publisher, publish)
+    assert code == 0, out
     assert "bag closed" in out
     assert bag_is_closed(bag)
     report = sample_report(bag, DT_NS)
@@ -180,23 +189,17 @@ def test_an_unreadable_message_is_counted_and_skipped_and_recording_goes_on(
     """A payload that is not plain CDR (encapsulation 0x0007) or too short for its stamp is not
     written and does not stop the recorder: counted per topic in the counts file's ``rejected``."""
     bag = tmp_path / "bag"
-    rec = start_recorder(bag, domain_id)
-    try:
-        publisher.wait_for_recorder()
-        n = 50
+    n = 50
+
+    def publish() -> None:
         for k in range(n):
             publisher.step(k)
             if k == 10:
                 publisher.pubs[ODOM].publish(b"\x00\x07\x00\x00" + bytes(40))  # not plain CDR
                 publisher.pubs[ODOM].publish(b"\x00\x01\x00\x00\x01")  # too short for a stamp
-        time.sleep(0.5)
-        rec.send_signal(signal.SIGTERM)
-        out, _ = rec.communicate(timeout=20)
-    finally:
-        if rec.poll() is None:
-            rec.kill()
-            rec.wait()
-    assert rec.returncode == 0, out
+
+    code, out = record_then_sigterm(bag, domain_id, publisher, publish)
+    assert code == 0, out
     assert "message not recorded" in out
     import json
 
