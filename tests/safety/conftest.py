@@ -50,7 +50,7 @@ def start_node(ros_env: dict[str, str], tmp_path: Path) -> Iterator[Callable[...
 
 @pytest.fixture
 def peer(ros_env: dict[str, str]) -> Iterator[Peer]:
-    p = Peer("safety_test_peer")
+    p = Peer("safety_test_peer", poll_s=0.002)
     yield p
     p.close()
 

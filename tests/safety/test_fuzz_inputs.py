@@ -115,7 +115,7 @@ def fuzz_world(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict]:
     node = NodeProcess(CONTROLLER, dict(vehicle_file="paper_auv", controller="mrafc", reference_heading="guidance",
                                         control_period=PERIOD, odometry_timeout=2.0, reference_timeout=2.0,
                                         input_qos="reliable", autostart=True, diagnostics_period=0.05), env, log)
-    peer = Peer("fuzz_peer")
+    peer = Peer("fuzz_peer", poll_s=0.002)
     out = Outputs(peer)
     sender = Sender(peer)
     diags: list[DiagnosticArray] = []
