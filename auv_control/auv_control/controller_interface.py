@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 
-@dataclass
+@dataclass(slots=True)
 class ControllerOutput:
     """One control step: tau_c (6,) demanded, thrusts (6,) saturated, tau (6,) achieved, internals."""
 
@@ -61,10 +61,10 @@ class SaturatedAllocation:
         self.lower = -self.upper
 
     def __call__(self, tau_c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        f = self.T_inv @ tau_c
+        f = np.dot(self.T_inv, tau_c)
         np.maximum(f, self.lower, out=f)
         np.minimum(f, self.upper, out=f)
-        return f, self.T @ f
+        return f, np.dot(self.T, f)
 
 
 def check_inputs(x_meas: np.ndarray, eta_ref: np.ndarray, nu_ref: np.ndarray) -> None:
@@ -119,8 +119,15 @@ class Controller(abc.ABC):
         eta_ref = np.asarray(eta_ref, dtype=float)
         nu_ref = np.asarray(nu_ref, dtype=float)
         check_inputs(x_meas, eta_ref, nu_ref)
+        return self.update_checked(float(t), x_meas, eta_ref, nu_ref, heading_xy)
+
+    def update_checked(self, t: float, x_meas: np.ndarray, eta_ref: np.ndarray, nu_ref: np.ndarray,
+                       heading_xy: np.ndarray | None = None) -> ControllerOutput:
+        """``update`` without its input checks, for a caller that guarantees what they test: float
+        arrays x_meas (12,), eta_ref (6,), nu_ref (6,) with finite entries and a float ``t`` (the
+        in-process runner checks the reference once and every state it feeds)."""
         self._saturated = None
-        tau_c, internals = self._update(float(t), x_meas, eta_ref, nu_ref,
+        tau_c, internals = self._update(t, x_meas, eta_ref, nu_ref,
                                         x_meas[:2] if heading_xy is None else heading_xy)
         done = self._saturated
         if done is not None and done[0] is tau_c:

@@ -23,7 +23,6 @@ from auv_control.memberships import yaw_memberships_deg
 from auv_control.reference_state import ReferenceOptions, reference_state
 
 _DEG = 180.0 / math.pi
-_K_L_SPLIT = np.array([0, 72])
 
 
 @dataclass(frozen=True)
@@ -93,15 +92,43 @@ def _normalized(psi: float) -> tuple[float, float, float, float]:
     return m1 / s, m2 / s, m3 / s, m4 / s
 
 
+GAIN_WIDTH = 108  # one rule's [L_j | K_j] as a 6 x 18 block, row-major
+
+
+@dataclass(frozen=True)
+class RuleMatrices:
+    """The MRAFC's precomputed per-rule data (see MrafcController): W (54, 12), G_star (n, 108) and the
+    (108, 2) selector of the L and K entries of a row-major [L_j | K_j] block."""
+
+    W: np.ndarray
+    G_star: np.ndarray
+    norm_selector: np.ndarray
+
+
+def rule_matrices(A: np.ndarray, B: np.ndarray, K_star: np.ndarray, kp: float, kd: float) -> RuleMatrices:
+    """W = [A_i - B K_i* - B Kr for each rule; -Kr], Kr = [kp I, kd I]; G_j* = [I6 | K_j*]."""
+    n = K_star.shape[0]
+    Kr = np.hstack([kp * np.eye(6), kd * np.eye(6)])
+    W = np.vstack([A[i] - B @ K_star[i] - B @ Kr for i in range(n)] + [-Kr])
+    G_star = np.concatenate([np.broadcast_to(np.eye(6), (n, 6, 6)), K_star], axis=2).reshape(n, GAIN_WIDTH)
+    is_L = np.zeros((6, 18), dtype=bool)
+    is_L[:, :6] = True
+    norm_selector = np.stack([is_L.ravel(), ~is_L.ravel()], axis=1).astype(float)
+    return RuleMatrices(W, np.ascontiguousarray(G_star), norm_selector)
+
+
 class MrafcController(Controller):
     """Model-reference adaptive fuzzy controller over the four yaw rules.
 
-    Implementation notes (exact rewrites, chosen for speed): with normalised memberships the
-    reference model's blend sum_i mu_i A_i - B sum_j mu_j K_j* - B [Kp Kd] equals
-    sum_i mu_i (A_i - B K_i* - B [Kp Kd]), precomputed per rule; K_j and L_j are stored side by side
-    as row j of one (n, 108) array [K_j (72) | L_j (36)], so one blend and one outer product serve
-    both (the same floating-point operations as separate matrices: the batched ensemble of
-    auv_eval.sweeps reproduces them bit for bit). Rule weights and memberships are plain floats.
+    Implementation notes (exact rewrites of eq. 33-38, chosen so that one step is few numpy calls):
+    - the reference model's blend sum_i mu_i A_i - B sum_j mu_j K_j* - B [Kp Kd] equals
+      sum_i mu_i (A_i - B K_i* - B [Kp Kd]) =: sum_i mu_i Am_i, so x_m' = sum_i mu_i (Am_i e_m): one
+      product W e_m with W = [Am_1; ..; Am_4; -[Kp Kd]] gives every Am_i e_m and r;
+    - rule j's gains are stored as one 6 x 18 block G_j = [L_j | K_j], so with z = [r; -(x - x_ref)]
+      eq. 34 is tau_c = (sum_j mu_j G_j) z, and eq. 37-38 are G_j' = w_j (-Bm^T P e) z^T;
+    - the squared Frobenius norms of G_j - G_j* split into the L and K parts by one product with a
+      0/1 column selector.
+    The batched ensemble of auv_eval.sweeps repeats these operations and reproduces them bit for bit.
     """
 
     name = "mrafc"
@@ -122,36 +149,28 @@ class MrafcController(Controller):
         n = self.n_rules = self.K_star.shape[0]
         A, B = self.models.A, self.models.B
         self.reference_model = FuzzyReferenceModel(A, B, self.K_star, self.config.kp, self.config.kd)
-        Kr = np.hstack([self.config.kp * np.eye(6), self.config.kd * np.eye(6)])
-        self._Kr = Kr
-        self._neg_Kr = -Kr  # r = -Kr (x_m - x_ref) = (-Kr)(x_m - x_ref), bit for bit
-        self._Am_flat = np.stack([A[i] - B @ self.K_star[i] - B @ Kr for i in range(n)]).reshape(n, 144)
-        # K_j and L_j side by side in one (n, 108) array: [K_j (72) | L_j (36)], row-major blocks
-        self._G_star = np.hstack([self.K_star.reshape(n, 72), np.tile(np.eye(6).ravel(), (n, 1))])
+        parts = rule_matrices(A, B, self.K_star, self.config.kp, self.config.kd)
+        self._W, self._G_star, self._norm_selector = parts.W, parts.G_star, parts.norm_selector
         self.BtP = B.T @ gains.P  # Bm^T P with Bm = B L*, L* = I6
+        self._neg_BtP = -self.BtP  # (-Bm^T P) e = -(Bm^T P e), bit for bit
         self.rotate_error = gains.P_frame == "vehicle_parallel"
         self._gain = float(self.config.adaptation_gain)
         self._reference = self.config.reference
-        # private work buffers with their matrix views made once (results written with out=)
-        self._A_mix = np.empty(144)
-        self._A_mix_view = self._A_mix.reshape(12, 12)
-        self._G_mix = np.empty(108)
-        self._K_mix_view = self._G_mix[:72].reshape(6, 12)
-        self._L_mix_view = self._G_mix[72:].reshape(6, 6)
-        self._G_dir = np.empty(108)  # [v ex^T | v (-r)^T] row-major, consumed by the next _integrate
-        self._K_dir_view = self._G_dir[:72].reshape(6, 12)
-        self._L_dir_view = self._G_dir[72:].reshape(6, 6)
+        self._G_dir = np.empty(GAIN_WIDTH)  # w_j-free gain derivative, consumed by the next _integrate
+        self._G_dir_view = self._G_dir.reshape(6, 18)
+        self._G_step = np.empty((n, GAIN_WIDTH))  # work buffers of _integrate
+        self._G_dev = np.empty((n, GAIN_WIDTH))
         self.clock = EulerClock(self.config.period, self.config.max_step)
         self._reset(np.zeros(12))
 
     # adaptive gains as full matrices (for inspection and tests)
     @property
     def K(self) -> np.ndarray:
-        return self._G[:, :72].reshape(self.n_rules, 6, 12).copy()
+        return self._G.reshape(self.n_rules, 6, 18)[:, :, 6:].copy()
 
     @property
     def L(self) -> np.ndarray:
-        return self._G[:, 72:].reshape(self.n_rules, 6, 6).copy()
+        return self._G.reshape(self.n_rules, 6, 18)[:, :, :6].copy()
 
     def _reset(self, x0: np.ndarray) -> None:
         n = self.n_rules
@@ -161,28 +180,29 @@ class MrafcController(Controller):
         self._L_dev_norm = np.zeros(n)
         self._set_signs(np.ones(n))
         self.clock.reset()
-        self._pending: tuple[np.ndarray, list[float] | None, np.ndarray | None] | None = None
+        self._pending: tuple[np.ndarray, np.ndarray | None] | None = None
 
     def _set_signs(self, sgn: np.ndarray) -> None:
         self.sgn = sgn
-        signs = sgn.tolist()
-        self._gain_sgn = tuple(self._gain * s for s in signs)  # gain sgn(L_j) per rule
-        self._any_negative = min(signs) < 0.0
+        self._gain_sgn = self._gain * sgn  # gain sgn(L_j) per rule
+        self._any_negative = bool(sgn.min() < 0.0)
 
     def _integrate(self, h: float) -> None:
         # arrays are replaced, never written in place (except the private _G): what an earlier
         # update returned in its internals stays as it was
-        xm_dot, w, G_dir = self._pending  # type: ignore[misc]
+        xm_dot, w = self._pending  # type: ignore[misc]
         self.x_m = self.x_m + h * xm_dot
         if w is not None:
-            G = self._G
-            G += np.array([h * wj for wj in w])[:, None] * G_dir
-            dev = G - self._G_star
-            dev *= dev
-            sq = np.add.reduceat(dev, _K_L_SPLIT, 1).T  # (2, n): ||dK_j||^2, ||dL_j||^2
+            G, step, dev = self._G, self._G_step, self._G_dev
+            hw = h * w
+            np.multiply(hw[:, None], self._G_dir, out=step)
+            G += step
+            np.subtract(G, self._G_star, out=dev)
+            np.multiply(dev, dev, out=dev)
+            sq = np.dot(dev, self._norm_selector)  # (n, 2): ||dL_j||^2, ||dK_j||^2
             norms = np.sqrt(sq)
-            self._K_dev_norm, self._L_dev_norm = norms[0], norms[1]
-            if max(sq[1].tolist()) >= 1.0:  # ||L_j - I||_F < 1 guarantees L_j > 0 (Weyl): no check needed
+            self._L_dev_norm, self._K_dev_norm = norms[:, 0], norms[:, 1]
+            if max(sq[:, 0].tolist()) >= 1.0:  # ||L_j - I||_F < 1 guarantees L_j > 0 (Weyl): no check needed
                 self._set_signs(definiteness_signs(self.L, self.sgn))
             elif self._any_negative:
                 self._set_signs(np.ones(self.n_rules))
@@ -194,33 +214,28 @@ class MrafcController(Controller):
             self._integrate(h)
         x_m = self.x_m
         x_ref = reference_state(eta_ref, nu_ref, self._reference, x_m[:2])
-        mu_m = np.array(_normalized(float(x_m[5])))
-        e_m = x_m - x_ref
-        r = self._neg_Kr @ e_m
-        np.matmul(mu_m, self._Am_flat, out=self._A_mix)
-        xm_dot = self._A_mix_view @ e_m
-        ex = x_meas - x_ref
-        np.matmul(mu_m, self._G, out=self._G_mix)
-        tau_c = self._L_mix_view @ r - self._K_mix_view @ ex  # eq. 34
-        mu_p = _normalized(float(x_meas[5]))
-        w = G_dir = None
+        mu = np.array(_normalized(float(x_m[5])) + _normalized(float(x_meas[5])))
+        mu_m, mu_p = mu[:4], mu[4:]  # model yaw (eq. 33-34), measured yaw (eq. 37-38)
+        # y = [Am_1 e_m; ..; Am_4 e_m; r; -(x - x_ref)], fresh each step (r and z are views of it)
+        y = np.empty(66)
+        np.dot(self._W, x_m - x_ref, out=y[:54])
+        np.subtract(x_ref, x_meas, out=y[54:])
+        xm_dot = np.dot(mu_m, y[:48].reshape(4, 12))  # eq. 33
+        z = y[48:]
+        tau_c = np.dot(np.dot(mu_m, self._G).reshape(6, 18), z)  # eq. 34
+        w = None
         if self._gain != 0.0:
             e = x_meas - x_m
             if self.rotate_error:
                 c, s = math.cos(x_meas[5]), math.sin(x_meas[5])
                 e = e.copy()
                 e[0], e[1] = c * e[0] + s * e[1], -s * e[0] + c * e[1]
-            # eq. 37-38: K_j' = w_j Bm^T P e (x - x_ref)^T, L_j' = -w_j Bm^T P e r^T with
-            # w_j = gain sgn(L_j) mu_j (measured yaw): [K_j' | L_j'] = w_j G_dir
-            v = self.BtP @ e
-            v = v[:, None]
-            np.multiply(v, ex, out=self._K_dir_view)
-            np.multiply(v, -r, out=self._L_dir_view)
-            G_dir = self._G_dir
-            w = [gs * mj for gs, mj in zip(self._gain_sgn, mu_p)]
-        self._pending = (xm_dot, w, G_dir)
+            # eq. 37-38 with w_j = gain sgn(L_j) mu_j (measured yaw): G_j' = w_j (-Bm^T P e) z^T
+            np.multiply.outer(np.dot(self._neg_BtP, e), z, out=self._G_dir_view)
+            w = self._gain_sgn * mu_p
+        self._pending = (xm_dot, w)
         internals = {
-            "x_ref": x_ref, "x_m": x_m, "r": r, "mu_model": mu_m, "mu_plant": np.array(mu_p),
+            "x_ref": x_ref, "x_m": x_m, "r": y[48:54], "mu_model": mu_m, "mu_plant": mu_p,
             "K_dev_norm": self._K_dev_norm, "L_dev_norm": self._L_dev_norm, "sgn": self.sgn,
         }
         return tau_c, internals

@@ -13,6 +13,7 @@ from __future__ import annotations
 import contextlib
 import gc
 import math
+import operator
 from dataclasses import dataclass, field
 from typing import Any, Callable, Iterator, Literal
 
@@ -123,13 +124,30 @@ class OdometryRoundTrip:
         return wire_reference(eta_ref)
 
 
+def check_reference(reference: Any) -> None:
+    """The reference samples must be finite (n, 6) arrays eta and nu: checked once per run."""
+    for name in ("eta", "nu"):
+        values = np.asarray(getattr(reference, name))
+        if values.ndim != 2 or values.shape[1] != 6 or values.dtype != np.float64:
+            raise ValueError(f"reference.{name} must be a float (n, 6) array, got {values.dtype} {values.shape}")
+        if not np.isfinite(values).all():
+            raise ValueError(f"reference.{name} contains NaN or inf")
+
+
+def _picker(keys: list[str]) -> Callable[[dict[str, Any]], tuple[Any, ...]]:
+    """The values of ``keys`` (in that order) of a dict, as a tuple; KeyError when one is missing."""
+    if len(keys) == 1:
+        return lambda d: (d[keys[0]],)
+    return operator.itemgetter(*keys) if keys else (lambda d: ())
+
+
 def _all_finite(v: Any) -> bool:
     """True when every entry is finite (for a (12,) or (6,) array: 0 * v_i is 0 for a finite entry,
     NaN for inf and NaN, so one dot product with zeros decides)."""
     if isinstance(v, np.ndarray):
         zeros = _ZEROS.get(v.shape)
         if zeros is not None:
-            return math.isfinite(v @ zeros)
+            return math.isfinite(np.dot(v, zeros))
     return bool(np.isfinite(np.asarray(v, dtype=float)).all())
 
 
@@ -186,7 +204,11 @@ def run_closed_loop(plant: Any, controller: Any, reference: Any, x0: np.ndarray,
     no_wrench = np.zeros(6)
     last_meas: np.ndarray | None = None
     diverged_at: int | None = None
-    update = controller.update
+    check_reference(reference)
+    # inputs are checked here (the reference once, every state below), so the controller's own
+    # per-call checks are skipped when it offers that (auv_control.Controller.update_checked)
+    update = getattr(controller, "update_checked", None) or controller.update
+    check_feedback = noise is not None
     # the loop allocates many short-lived objects and no reference cycles: the cyclic collector is
     # paused for it (about 3 % of a run) and restored afterwards
     with _paused_collector(), np.errstate(over="ignore", invalid="ignore"):
@@ -209,6 +231,8 @@ def run_closed_loop(plant: Any, controller: Any, reference: Any, x0: np.ndarray,
                     heading_xy = measure(noise, k, seen, noise_mode, None).heading_xy
                     m = Measurement(wire.feedback(x), heading_xy, measure(noise, k, x, noise_mode, None).attitude_for_model)
                     x_published = x
+            if check_feedback and not _all_finite(m.x_feedback):
+                raise ValueError(f"the noise model gave a non-finite measurement at step {k}")
             last_meas = x_published if noise_mode == "sensor" else None
             eta_ref, nu_ref = reference_sample(reference, k)
             tau_ext = no_wrench if disturbance is None else external_wrench(disturbance, k, dt_ns)
@@ -224,8 +248,8 @@ def run_closed_loop(plant: Any, controller: Any, reference: Any, x0: np.ndarray,
                 internal_shapes = [np.shape(values[key]) for key in internal_keys]
                 layout += [(key, math.prod(shape)) for key, shape in zip(internal_keys, internal_shapes)]
                 rows = np.zeros((n, sum(size for _, size in layout)))
-            parts = [x, x_published, eta_ref, nu_ref, tau_c, out.thrusts, out.tau, tau_ext]
-            parts += [values[key] for key in internal_keys]
+                pick_internals = _picker(internal_keys)
+            parts = (x, x_published, eta_ref, nu_ref, tau_c, out.thrusts, out.tau, tau_ext, *pick_internals(values))
             try:
                 np.concatenate(parts, out=rows[k])
             except ValueError:  # an internal that is not a vector

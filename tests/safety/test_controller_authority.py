@@ -50,6 +50,10 @@ def _start(start_node, peer, **extra):
     return node, out, feed
 
 
+def _stamp_ns(record) -> int:
+    return record.header.stamp.sec * 1_000_000_000 + record.header.stamp.nanosec
+
+
 def _running(peer, out: Outputs, what: str = "non-zero commands") -> None:
     n = out.count()
     peer.spin_until(lambda: out.count() > n + 2 and not is_zero(out.newest()), 5.0, what)
@@ -159,6 +163,11 @@ def test_watchdog_zero_within_one_period_of_the_timeout_and_recovery(start_node,
         deadline = feed.last_odometry_stamp + 200_000_000  # the newest stamp + odometry_timeout (node clock)
         peer.spin_until(lambda: out.first_zero_record(r) is not None, 3.0, "zero after the odometry stopped")
         reactions.append((out.first_zero_record(r) - deadline) * 1e-9)  # publish time on the node's clock
+        # the logic, independent of how punctual the host runs the node's timer: the first control
+        # evaluation after the deadline commands zero (every command stamped after it is zero)
+        late_nonzero = [_stamp_ns(m) for m in out.records[r:]
+                        if _stamp_ns(m) > deadline and not np.all(np.asarray(m.effort) == 0.0)]
+        assert not late_nonzero, (deadline, late_nonzero)
         peer.spin_until(lambda: any(is_zero(f) for f in out.since(n)), 3.0, "the zero thrust vector")
         first = next(i for i in range(n, out.count()) if is_zero(out.thrusts[i][1]))
         assert all(not is_zero(f) for f in out.since(n)[:first - n])  # commands until then
@@ -175,7 +184,11 @@ def test_watchdog_zero_within_one_period_of_the_timeout_and_recovery(start_node,
           f"{', '.join(f'{r * 1e3:.1f}' for r in reactions)} ms (control period {PERIOD * 1e3:.0f} ms); "
           f"first command after the odometry returned: {', '.join(f'{r * 1e3:.1f}' for r in recoveries)} ms")
     assert min(reactions) > 0.0  # never before the timeout (the test and the node share the wall clock)
-    assert max(reactions) < PERIOD + 0.01  # within one control period (+ timer scheduling on a loaded host)
+    # within one control period of the timeout when the timer runs on time: the median of the five,
+    # plus timer scheduling; one late tick on the loaded 2-core CI host reached 94 ms, so single
+    # reactions get three periods (the logic itself is asserted per trial above)
+    assert float(np.median(reactions)) < PERIOD + 0.01
+    assert max(reactions) < 3 * PERIOD
     assert max(recoveries) < 0.5  # the next control evaluations after valid data (feeder at 50 Hz)
     # diagnostics: ERROR at once on the fault (not at the 0.5 s period), OK again after recovery
     levels = [(t, s.level[0], s) for t, m in diags for s in m.status if s.name == "controller: safety"]

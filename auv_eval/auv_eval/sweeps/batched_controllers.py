@@ -18,12 +18,11 @@ import numpy as np
 from auv_control.controller_interface import EulerClock, SaturatedAllocation
 from auv_control.lqr import LqrController
 from auv_control.mrac import MracController
-from auv_control.mrafc import MrafcController, definiteness_signs
+from auv_control.mrafc import GAIN_WIDTH, MrafcController, definiteness_signs, rule_matrices
 from auv_control.reference_state import ReferenceOptions
 
 _DEG = 180.0 / math.pi  # as auv_control.mrafc / memberships
 _SLOPE = 1.0 / 89.0  # the 89-degree ramps of auv_control.memberships
-_K_L_SPLIT = np.array([0, 72])
 
 
 @dataclass
@@ -221,29 +220,25 @@ class BatchedMrac(_Batched):
 
 
 class BatchedMrafc(_Batched):
-    """The MRAFC (eq. 31-38) per run: fuzzy reference model x_m, adaptive K_j, L_j, rule signs."""
+    """The MRAFC (eq. 31-38) per run: fuzzy reference model x_m, adaptive [L_j | K_j], rule signs."""
 
     name = "mrafc"
 
     def __init__(self, scalar: MrafcController) -> None:
         super().__init__(scalar)
         self.config = scalar.config
-        self.n_rules = n = scalar.n_rules
-        A, B = scalar.models.A, scalar.models.B
-        K_star = scalar.K_star
+        self.n_rules = scalar.n_rules
         # The scalar controller's precomputed rule matrices, built the same way from its public data.
-        Kr = np.hstack([self.config.kp * np.eye(6), self.config.kd * np.eye(6)])
-        self.Kr = Kr
-        self.Am_flat = np.stack([A[i] - B @ K_star[i] - B @ Kr for i in range(n)]).reshape(n, 144)
-        self.G_star = np.hstack([K_star.reshape(n, 72), np.tile(np.eye(6).ravel(), (n, 1))])
-        self.BtP = np.array(scalar.BtP)
+        parts = rule_matrices(scalar.models.A, scalar.models.B, scalar.K_star, self.config.kp, self.config.kd)
+        self.W, self.G_star, self.norm_selector = parts.W, parts.G_star, parts.norm_selector
+        self.neg_BtP = -np.array(scalar.BtP)
         self.rotate_error = scalar.gains.P_frame == "vehicle_parallel"
         self.clock = EulerClock(self.config.period, self.config.max_step)
 
     def _reset(self, x0: np.ndarray) -> None:
         b, n = x0.shape[0], self.n_rules
         self.x_m = x0.copy()
-        self.G = np.broadcast_to(self.G_star, (b, n, 108)).copy()
+        self.G = np.broadcast_to(self.G_star, (b, n, GAIN_WIDTH)).copy()
         self.sgn = np.ones((b, n))
         # Upper bound of ||L_j - I||_F per run and rule: the sum of the rank-1 steps' norms |h w_j| |v| |r|.
         self.L_dev_bound = np.zeros((b, n))
@@ -266,9 +261,9 @@ class BatchedMrafc(_Batched):
         self._exact |= self.L_dev_bound.max(axis=1) >= self.EXACT_CHECK_FROM
         for i in np.flatnonzero(self._exact):
             dev = self.G[i] - self.G_star
-            sq = np.add.reduceat(dev * dev, _K_L_SPLIT, axis=1)
-            if sq[:, 1].max() >= 1.0:  # ||L_j - I||_F >= 1: definiteness decides the sign
-                L = self.G[i, :, 72:].reshape(self.n_rules, 6, 6).copy()
+            sq = np.dot(dev * dev, self.norm_selector)  # (n, 2): ||dL_j||^2, ||dK_j||^2
+            if sq[:, 0].max() >= 1.0:  # ||L_j - I||_F >= 1: definiteness decides the sign
+                L = self.G[i].reshape(self.n_rules, 6, 18)[:, :, :6].copy()
                 self.sgn[i] = definiteness_signs(L, self.sgn[i])
             elif self.sgn[i].min() < 0.0:
                 self.sgn[i] = 1.0
@@ -284,12 +279,11 @@ class BatchedMrafc(_Batched):
         # Memberships of the model's and the measured yaw in one call (elementwise: the same numbers).
         mu = normalized_memberships(np.concatenate((x_m[:, 5], x_meas[:, 5])))
         mu_m, mu_p = mu[:b], mu[b:]
-        e_m = x_m - x_ref
-        r = matvec(self.Kr, -e_m)
-        xm_dot = matvec(vecmat(mu_m, self.Am_flat).reshape(b, 12, 12), e_m)
-        ex = x_meas - x_ref
-        G_mix = vecmat(mu_m, self.G)
-        tau_c = matvec(G_mix[:, 72:].reshape(b, 6, 6), r) - matvec(G_mix[:, :72].reshape(b, 6, 12), ex)  # eq. 34
+        y = matvec(self.W, x_m - x_ref)  # [Am_1 e_m; ..; Am_4 e_m; r]
+        xm_dot = vecmat(mu_m, y[:, :48].reshape(b, 4, 12))  # eq. 33
+        r = y[:, 48:]
+        z = np.concatenate((r, x_ref - x_meas), axis=1)
+        tau_c = matvec(vecmat(mu_m, self.G).reshape(b, 6, 18), z)  # eq. 34
         w = G_dir = step_norm = None
         if self.config.adaptation_gain != 0.0:
             e = x_meas - x_m
@@ -298,11 +292,11 @@ class BatchedMrafc(_Batched):
                 e = e.copy()
                 e0, e1 = e[:, 0].copy(), e[:, 1].copy()
                 e[:, 0], e[:, 1] = c * e0 + s * e1, -s * e0 + c * e1
-            v = matvec(self.BtP, e)[:, :, None]
+            v = matvec(self.neg_BtP, e)
             w = (self.config.adaptation_gain * self.sgn) * mu_p
-            # eq. 37-38: K_j' = w_j Bm^T P e (x - x_ref)^T, L_j' = -w_j Bm^T P e r^T
-            G_dir = np.concatenate(((v * ex[:, None, :]).reshape(b, 72), (v * -r[:, None, :]).reshape(b, 36)), axis=1)
-            step_norm = np.sqrt(np.sum(v[:, :, 0] ** 2, axis=1) * np.sum(r * r, axis=1)) * (1.0 + 1e-12)
+            # eq. 37-38: G_j' = w_j (-Bm^T P e) z^T
+            G_dir = (v[:, :, None] * z[:, None, :]).reshape(b, GAIN_WIDTH)
+            step_norm = np.sqrt(np.sum(v * v, axis=1) * np.sum(r * r, axis=1)) * (1.0 + 1e-12)
         self._pending = (xm_dot, w, G_dir, step_norm)
         return tau_c, x_ref
 
