@@ -29,6 +29,7 @@ from auv_control.mrac_linear_check import authors_linear_mrac  # noqa: E402
 from auv_eval.experiment import build_parts, run_controller, run_metrics, simulate  # noqa: E402
 from auv_eval.metrics import AXES  # noqa: E402
 from auv_eval.scenario import Scenario, resolve_scenario  # noqa: E402
+from auv_eval.sweeps.batched_loop import batched_metrics  # noqa: E402
 
 CONTROLLERS = ("lqr", "mrac", "mrafc")
 PROFILES = ("paper", "default")
@@ -49,6 +50,7 @@ TABLES = {"I": ["paper_ideal"], "II": ["paper_disturbance"], "III": ["paper_nois
 TABLE_TITLES = {"I": "Table I: ideal conditions (`paper_ideal`)",
                 "II": "Table II: wave disturbance, amplitude 0.4 (`paper_disturbance`)",
                 "III": "Table III: noise k = 0.15 (`paper_noise` = our sensor noise, `paper_noise_authors` = the authors' variant)"}
+SPREAD_SEEDS = 64  # noise seeds behind the spread column of the stability-limit noise rows
 LIMITS = ("paper_disturbance_1p0", "paper_disturbance_1p2", "paper_noise_0p7", "paper_noise_1p0")
 LIMIT_PAPER = {"paper_disturbance_1p0": "leaves the path for a while, recovers and completes it (Fig. 11 top)",
                "paper_disturbance_1p2": "becomes unstable (Fig. 11 bottom)",
@@ -155,6 +157,31 @@ def _status(m: dict[str, Any]) -> str:
     if m["diverged"]:
         return f"diverged at {m['divergence_time']:.1f} s"
     return "finite"
+
+
+HOLDS_PATH = 0.3  # m: horizontal RMS sqrt(x^2 + y^2) below which a seed's run counts as keeping the path
+
+
+def seed_spread(scenario: Scenario) -> dict[str, Any]:
+    """The MRAFC over SPREAD_SEEDS noise seeds (the batched ensemble): per-axis median and standard
+    deviation of the x, y, z RMS, quartiles of the horizontal RMS and how many seeds keep the path."""
+    runs = batched_metrics(scenario.with_controller("mrafc"), "mrafc", list(range(SPREAD_SEEDS)))
+    rms = {a: np.array([np.nan if m["rms"][a] is None else m["rms"][a] for m in runs]) for a in ("x", "y", "z")}
+    horizontal = np.hypot(rms["x"], rms["y"])
+    return {"median": {a: float(np.nanmedian(v)) for a, v in rms.items()},
+            "std": {a: float(np.nanstd(v, ddof=1)) for a, v in rms.items()},
+            "horizontal_quartiles": [float(q) for q in np.nanquantile(horizontal, [0.25, 0.5, 0.75])],
+            "holding": int(np.sum(horizontal < HOLDS_PATH)),
+            "z_range": (float(np.nanmin(rms["z"])), float(np.nanmax(rms["z"])))}
+
+
+def _spread_cell(stats: dict[str, Any] | None) -> str:
+    if stats is None:
+        return ""
+    med = ", ".join(f"{stats['median'][a]:.3g}" for a in ("x", "y", "z"))
+    std = ", ".join(f"{stats['std'][a]:.2g}" for a in ("x", "y", "z"))
+    q = " / ".join(f"{v:.3g}" for v in stats["horizontal_quartiles"])
+    return f"{med} (std {std}); horizontal {q}; {stats['holding']}/{SPREAD_SEEDS} hold the path"
 
 
 def table_section(runs: Runs, table: str) -> list[str]:
@@ -374,29 +401,44 @@ def build_report(runs: Runs, extras: dict[str, Any], linear: dict[str, np.ndarra
     ]
     # limits
     L += ["## Stability limits (MRAFC only, as in the paper)", "",
-          "| scenario | paper's description | profile | x | y | z | phi | theta | psi | max abs x, y, z (m) | run |",
-          "|---|---|---|---|---|---|---|---|---|---|---|"]
+          "| scenario | paper's description | profile | x | y | z | phi | theta | psi | max abs x, y, z (m) | run "
+          f"| over {SPREAD_SEEDS} seeds: median x, y, z; horizontal RMS quartiles; seeds holding the path |",
+          "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    spread = extras["noise_limit_spread"]
     for scen in LIMITS:
         for profile in PROFILES:
             m = g(profile, scen, "mrafc")
             L.append("| " + " | ".join([f"`{scen}`", LIMIT_PAPER[scen] if profile == "paper" else "", profile]
                                        + [_fmt(m["rms"][a]) for a in AXES]
-                                       + [_maxabs(m), _status(m)]) + " |")
+                                       + [_maxabs(m), _status(m), _spread_cell(spread.get((scen, profile, "sensor")))]) + " |")
     for scen, m in extras["noise_limits_authors"]:
         L.append("| " + " | ".join([f"`{scen}`, authors' variant", "", "paper"] + [_fmt(m["rms"][a]) for a in AXES]
-                                   + [_maxabs(m), _status(m)]) + " |")
+                                   + [_maxabs(m), _status(m), _spread_cell(spread[(scen, "paper", "authors")])]) + " |")
     ideal_max = g("paper", "paper_ideal", "mrafc")
+    sensor_std = max(spread[(scen, profile, "sensor")]["std"][a] for scen in ("paper_noise_0p7", "paper_noise_1p0")
+                     for profile in PROFILES for a in ("x", "y", "z"))
+    held = [spread[(scen, "paper", "authors")]["holding"] for scen in ("paper_noise_0p7", "paper_noise_1p0")]
+    z_ranges = ["%.2g-%.2g m" % spread[(scen, "paper", "authors")]["z_range"] for scen in ("paper_noise_0p7", "paper_noise_1p0")]
     L += ["",
           "Reading: at amplitude 1.0 the MRAFC is pushed up to about a metre off the path (y) and comes back: the "
           "RMS stays at decimetres, as in the paper's Fig. 11 top. At 1.2 the run loses the path for good (metres "
           "of error, depth lost), the paper's \"total instability\"; the state stays finite, so the 25 m divergence "
           "flag does not fire, but the errors are two orders of magnitude above the ideal run's (max abs x, y, z "
-          f"{_maxabs(ideal_max)} m). `paper_noise_0p7` / `_1p0` use our sensor-noise model (the controller sees the "
-          "noise); the paper's limit runs used the authors' variant, repeated in the rows marked *authors' "
-          "variant*: there the noise enters the plant's kinematics and restoring forces, and the depth error "
-          "grows to metres while the horizontal path is kept better than with sensor noise. In both models the "
-          "error grows steeply from k = 0.7 to 1.0, the trend the paper describes. Divergence is flagged for a non-finite state or a "
-          "position error above 25 m.", ""]
+          f"{_maxabs(ideal_max)} m). Divergence is flagged for a non-finite state or a position error above 25 m.",
+          "",
+          "Noise rows: the per-axis columns are one draw (seed 0); the last column is the MRAFC over seeds 0 .. "
+          f"{SPREAD_SEEDS - 1} (batched ensemble, the same arithmetic). `paper_noise_0p7` / `_1p0` use our "
+          "sensor-noise model (the controller sees the noise): there every seed ends alike (standard deviation "
+          f"at most {sensor_std:.2g} m per axis), so the seed-0 row stands for all. The paper's limit runs used the "
+          "authors' variant, repeated in the rows marked *authors' variant*: the noise enters the plant's "
+          "kinematics and restoring forces, the depth RMS grows to about a metre or more in every seed "
+          f"({z_ranges[0]} at k = 0.7, {z_ranges[1]} at k = 1.0), and the horizontal "
+          "outcome splits by seed: a run either holds the path (horizontal RMS about 0.1 m) or loses it (metres). "
+          f"The share holding it (below {HOLDS_PATH} m) falls from {held[0]}/{SPREAD_SEEDS} at k = 0.7 to "
+          f"{held[1]}/{SPREAD_SEEDS} at k = 1.0: the steep loss of stability the paper describes. Single seeds of "
+          "this variant are as sensitive as the LQR: a change of the MRAFC's floating-point evaluation order (the "
+          "same equations, results equal to 1e-15 in the ideal run) can move a seed from one outcome to the other, "
+          "so read the seed statistics, not the seed-0 digits.", ""]
     # regulation
     L += ["## Regulation scenario (`paper_regulation`, no published table)", ""]
     L += _header(["saturated", "run"])
@@ -464,6 +506,15 @@ def main() -> None:
             authors = dataclasses.replace(base, noise=dataclasses.replace(base.noise, mode="authors"))
             limits_authors.append((scen, custom_run(authors, "mrafc")))
         extras["noise_limits_authors"] = limits_authors
+        log(f"seed spread of the noise limits ({SPREAD_SEEDS} seeds each) ...")
+        spread: dict[tuple[str, str, str], str] = {}
+        for scen in ("paper_noise_0p7", "paper_noise_1p0"):
+            for profile in PROFILES:
+                spread[(scen, profile, "sensor")] = seed_spread(resolve_scenario(scen, profile))
+            base = resolve_scenario(scen, "paper")
+            spread[(scen, "paper", "authors")] = seed_spread(
+                dataclasses.replace(base, noise=dataclasses.replace(base.noise, mode="authors")))
+        extras["noise_limit_spread"] = spread
         sc = paper_ideal.with_controller("mrafc")
         result, _ = simulate(sc, "mrafc")
         extras["mrafc_K_dev_max"] = float(np.max(result.internals["K_dev_norm"]))

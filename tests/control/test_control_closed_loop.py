@@ -1,7 +1,11 @@
 """The in-process closed loop (auv_eval.closed_loop): step order and noise modes (MODEL.md 4)."""
 from __future__ import annotations
 
+import re
+from types import SimpleNamespace
+
 import numpy as np
+import pytest
 
 from auv_sim import PaperNoiseConfig, PaperSensorNoise, Plant, WavePulse, WavePulseConfig
 from auv_guidance import paper_initial_state, paper_spiral
@@ -109,3 +113,42 @@ def test_an_update_leaves_earlier_outputs_as_they_were(vehicle):
             np.testing.assert_array_equal(first.internals[key], v, err_msg=f"{name} {key}")
         np.testing.assert_array_equal(first.tau_c, tau_c)
         np.testing.assert_array_equal(first.thrusts, thrusts)
+
+
+def test_runner_rejects_a_bad_reference_and_a_non_finite_measurement(vehicle):
+    """The runner checks the reference once (it skips the controller's per-call checks) and every
+    noisy measurement: a NaN or a wrong shape stops the run with an error naming it."""
+    x0 = paper_initial_state()
+    ref = paper_spiral(tf=1.0)  # a Reference checks itself; the runner takes any object with t, eta, nu
+    bad_eta = ref.eta.copy()
+    bad_eta[50, 2] = np.nan
+    for bad, what in ((SimpleNamespace(t=ref.t, eta=bad_eta, nu=ref.nu), "reference.eta contains NaN"),
+                      (SimpleNamespace(t=ref.t, eta=ref.eta, nu=ref.nu[:, :5]), "reference.nu must be a float (n, 6)")):
+        with pytest.raises(ValueError, match=re.escape(what)):
+            run_closed_loop(Plant(vehicle, "euler"), make_controller("lqr", vehicle), bad, x0, 0.005, 100)
+
+    class NaNAtStep3:
+        def measure(self, k, x):
+            return x + (np.nan if k == 3 else 0.0)
+
+    with pytest.raises(ValueError, match="non-finite measurement at step 3"):
+        run_closed_loop(Plant(vehicle, "euler"), make_controller("lqr", vehicle), ref, x0, 0.005, 100,
+                        noise=NaNAtStep3())
+
+
+def test_update_checked_is_update_without_the_checks(vehicle):
+    ref = paper_spiral(tf=1.0)
+    x0 = paper_initial_state()
+    for name in ("lqr", "mrac", "mrafc"):
+        a, b = make_controller(name, vehicle), make_controller(name, vehicle)
+        a.reset(x0)
+        b.reset(x0)
+        x = x0.copy()
+        for k in range(40):
+            x[:3] += 0.003
+            oa = a.update(k * 0.005, x, ref.eta[k], ref.nu[k])
+            ob = b.update_checked(k * 0.005, x, ref.eta[k], ref.nu[k])
+            for field in ("tau_c", "thrusts", "tau"):
+                np.testing.assert_array_equal(getattr(oa, field), getattr(ob, field), err_msg=f"{name} {field}")
+        with pytest.raises(ValueError, match="NaN or inf"):
+            a.update(1.0, np.full(12, np.nan), ref.eta[0], ref.nu[0])
