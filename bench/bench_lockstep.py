@@ -514,7 +514,7 @@ def main() -> int:
 
     print(f"bench_lockstep: {os.cpu_count()} CPUs")
     ring = run_ring(args.ring_seconds)
-    print(f"DDS ring, 3 processes / 3 hops (Odometry, Odometry, Float64MultiArray; raw, wait-set loop):")
+    print("DDS ring, 3 processes / 3 hops (Odometry, Odometry, Float64MultiArray; raw, wait-set loop):")
     print(f"  {ring['laps_per_s']:8.0f} laps/s   lap p50 {ring['lap_ms_p50']:.3f} ms  p99 {ring['lap_ms_p99']:.3f} ms"
           f"   = the lockstep bound (steps/s)")
     status = 0
@@ -538,7 +538,7 @@ def main() -> int:
             print(f"  load average during the bench: {' '.join(f'{x:.2f}' for x in os.getloadavg())} "
                   f"(other work on the machine slows every number)")
             o = nodes_only_lockstep(args.scenario, args.controller, args.duration, work)
-            print(f"compute nodes only (5 processes started directly, no recorder, same scenario):")
+            print("compute nodes only (5 processes started directly, no recorder, same scenario):")
             print(f"  {o['steps_per_s']:8.0f} steps/s  ratio to the ring bound {o['steps_per_s'] / ring['laps_per_s']:.2f}"
                   f"   real-time factor {o['realtime_factor']:.1f}x")
             print(f"  the recorder costs {100 * (1 - g['steps_per_s'] / o['steps_per_s']):.0f}% of the lockstep speed here")

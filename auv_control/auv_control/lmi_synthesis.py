@@ -55,8 +55,6 @@ def _sym(n: int):
 
 def _le0(expr, margin: float):
     """Symmetric LMI expr <= -margin I (expr symmetrised explicitly for cvxpy)."""
-    import cvxpy as cp
-
     n = expr.shape[0]
     return 0.5 * (expr + expr.T) << -margin * np.eye(n)
 

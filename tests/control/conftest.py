@@ -1,7 +1,6 @@
 """Shared fixtures of the controller tests: the paper AUV and its four design models."""
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 from auv_sim import Vehicle

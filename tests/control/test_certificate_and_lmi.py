@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from auv_control.certificate import CertificateError, LyapunovBlock, check_certificate
-from auv_control.gain_set import GainSet, paper_gains
+from auv_control.gain_set import paper_gains
 from auv_control.lmi_synthesis import (paper_gains_certificate, paper_infeasibility_witness, paper_lmi,
                                        vehicle_parallel_lmi)
 from auv_control.mrafc import MrafcConfig, MrafcController, LmiOptions

@@ -6,7 +6,6 @@ normal scheduling unless realtime_priority is set."""
 from __future__ import annotations
 
 import os
-import time
 
 import numpy as np
 import pytest

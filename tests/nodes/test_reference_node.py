@@ -9,7 +9,7 @@ import pytest
 from nav_msgs.msg import Odometry, Path
 from rosgraph_msgs.msg import Clock
 
-from auv_guidance.guidance_config import RegulationSpec, SetPoint, SpiralSpec, build_reference
+from auv_guidance.guidance_config import SpiralSpec, build_reference
 from auv_msgs_py import conversions as conv
 from auv_msgs_py.ros_runtime.qos_profiles import topic_qos
 from node_test_helpers import lockstep_qos, wait_exit, wait_readers, wait_writers

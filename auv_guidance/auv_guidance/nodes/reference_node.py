@@ -41,20 +41,18 @@ import numpy as np
 
 from auv_msgs_py import conversions as conv
 from auv_msgs_py.config_loading import ConfigError, build_dataclass
-from auv_msgs_py.ros_runtime.cdr_codecs import OdometryEncoder, decode_clock_ns
-from auv_msgs_py.ros_runtime.lead_pacing import LeadPacing, declare_lead_parameters
-from auv_msgs_py.ros_runtime.lockstep_gate import PublisherReaders
-from auv_msgs_py.ros_runtime.node_main import EXIT_OK, run_node
-from auv_msgs_py.ros_runtime.participant import Participant
+from auv_msgs_py.ros_runtime.cdr_codecs import OdometryEncoder
+from auv_msgs_py.ros_runtime.lead_pacing import declare_lead_parameters
+from auv_msgs_py.ros_runtime.node_main import run_node
 from auv_msgs_py.ros_runtime.qos_profiles import topic_qos
 from auv_msgs_py.ros_runtime.scenario_params import (
-    declare_common,
     declare_frame_convention,
     declare_typed,
     load_scenario,
     read_section,
 )
 from auv_msgs_py.ros_runtime.scenario_timing import step_timing
+from auv_msgs_py.ros_runtime.suite_node import StepSamplePublisher, declare_time_mode
 from auv_msgs_py.topics import topic_name
 
 from ..guidance_config import RegulationSpec, SpiralSpec, build_reference
@@ -98,45 +96,32 @@ def path_message(reference: Reference, max_poses: int, convention: str = "NED") 
                                     convention=convention)
 
 
-class ReferenceNode:
+class ReferenceNode(StepSamplePublisher):
     """Owns the rclpy node ``guidance``."""
 
-    def __init__(self, context: Any) -> None:
-        from rclpy.node import Node
-
-        self.node = node = Node(NODE_NAME, context=context)
-        try:
-            self._setup(node)
-        except BaseException:
-            node.destroy_node()
-            raise
+    NODE_NAME = NODE_NAME
+    sample_name = "reference"
 
     def _setup(self, node: Any) -> None:
         from nav_msgs.msg import Odometry, Path
-        from auv_msgs_py.ros_runtime.sim_clock import StepClock, default_use_sim_time
 
-        default_use_sim_time(node)
-        self.step_clock = StepClock(node)
-        self.run = Participant(node)
-        self.common = common = declare_common(node)
-        self.run.patience = common.step_timeout
+        common = self.join_run(node)
         data = load_scenario(common.scenario_file)
         timing = read_section(data, "simulation", common.scenario_file, step_timing)
         dt = timing.dt_ns * 1e-9
         spec = read_section(data, "trajectory", common.scenario_file, lambda d: build_trajectory(d, dt))
-        mode = declare_typed(node, "time_mode", "", "lockstep | realtime ('' = the scenario's)", True) or timing.time_mode
-        if mode not in ("lockstep", "realtime"):
-            raise ConfigError("time_mode", f"must be 'lockstep', 'realtime' or '', got {mode!r}")
+        mode = declare_time_mode(node, timing.time_mode)
         max_poses = declare_typed(node, "path_max_poses", DEFAULT_PATH_MAX_POSES, "poses in the path message", True)
         lead = declare_lead_parameters(node, mode, "sample k + lead_steps")
         self.poll_period = lead.poll_period
-        self.pacing: LeadPacing | None = None
         self.lead = lead.lead
-        self._next = 0  # next sample to publish (lead > 0)
         if max_poses < 2:
             raise ConfigError("path_max_poses", f"must be >= 2, got {max_poses}")
         self.time_mode = mode
         self.timing = timing
+        self.dt_ns, self.n_steps = timing.dt_ns, timing.n_steps
+        rec = 1 if common.wait_for_recorder else 0
+        self.readers = (1 + rec, "controller" + (" + recorder" if rec else ""))
         try:
             self.reference = build_reference(spec)
         except ValueError as exc:
@@ -148,64 +133,13 @@ class ReferenceNode:
         self.pub = self.run.output(Odometry, topic_name("reference_state", common.topic_prefix),
                                    topic_qos("reference_state", mode))
         self.path = path_message(self.reference, max_poses, frames.convention)
-        self.sub: Any = None
-        self._executor: Any = None
 
-    @property
-    def exit_code(self) -> int | None:
-        return self.run.exit_code
-
-    def finish(self) -> None:
-        self.run.flush()
-
-    def start(self, executor: Any) -> None:
-        self._executor = executor
+    def _before_gate(self) -> None:
         self.path_pub.publish(self.path)
-        rec = 1 if self.common.wait_for_recorder else 0
-        who = "controller" + (" + recorder" if rec else "")
-        self.run.open_gate(executor, [PublisherReaders(self.pub, 1 + rec, who, self.node if self.time_mode == "lockstep" else None)], self.common.startup_timeout,
-                           self._subscribe)
-        self.run.watch_upstream(executor)
 
-    def _subscribe(self) -> None:
-        from rosgraph_msgs.msg import Clock
-
-        self.sub = self.run.input(Clock, topic_name("clock"), self._on_clock, topic_qos("clock", self.time_mode),
-                                  upstream=True)
-        if self.lead:
-            self.pacing = LeadPacing(self._executor, self.sub, self.lead, self.poll_period)
-            self._publish_through(self.lead - 1)
-
-    def _publish_through(self, last: int) -> None:
-        """Publish samples self._next .. min(last, N) (lead mode); stop after sample N."""
-        for k in range(self._next, min(last, self.timing.n_steps) + 1):
-            eta, nu = reference_sample(self.reference, k)
-            self.pub.publish(self.encoder.encode(np.concatenate((eta, nu)), self.timing.time_ns(k)))
-            self._next = k + 1
-        if self._next > self.timing.n_steps:
-            self.run.stop(EXIT_OK, f"published the last reference (k = {self.timing.n_steps}); exiting")
-
-    def _on_clock(self, raw: bytes) -> None:
-        try:
-            t_ns = decode_clock_ns(raw)
-        except ValueError as exc:
-            self.node.get_logger().warning(f"ignoring /clock: {exc}", throttle_duration_sec=5.0)
-            return
-        k = self.timing.step_of(t_ns)
-        if k is None:
-            self.node.get_logger().warning(f"ignoring /clock {t_ns} ns: not on the step grid "
-                                           f"(dt {self.timing.dt_ns} ns)", throttle_duration_sec=5.0)
-            return
-        self.step_clock.set(t_ns)
-        if self.lead:
-            self._publish_through(k + self.lead)
-            if self.pacing is not None and self.run.exit_code is None:
-                self.pacing.after_step(k)
-            return
+    def _sample(self, k: int) -> bytes:
         eta, nu = reference_sample(self.reference, k)
-        self.pub.publish(self.encoder.encode(np.concatenate((eta, nu)), t_ns))
-        if k == self.timing.n_steps:
-            self.run.stop(EXIT_OK, f"published the last reference (k = {k}); exiting")
+        return self.encoder.encode(np.concatenate((eta, nu)), self.timing.time_ns(k))
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -39,16 +39,14 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from auv_msgs_py.config_loading import ConfigError
 from auv_msgs_py.ros_runtime.angle_continuity import AngleContinuity
 from auv_msgs_py.ros_runtime.cdr_codecs import OdometryEncoder, decode_odometry
 from auv_msgs_py.ros_runtime.lockstep_gate import PublisherReaders
 from auv_msgs_py.ros_runtime.node_main import EXIT_OK, run_node
-from auv_msgs_py.ros_runtime.participant import Participant
 from auv_msgs_py.ros_runtime.qos_profiles import topic_qos
 from auv_msgs_py.ros_runtime.realtime_scheduling import RealtimeLoop, declare_realtime_settings, node_logger
-from auv_msgs_py.ros_runtime.scenario_params import declare_common, declare_frame_convention, declare_typed
-from auv_msgs_py.ros_runtime.sim_clock import StepClock, default_use_sim_time
+from auv_msgs_py.ros_runtime.scenario_params import declare_frame_convention
+from auv_msgs_py.ros_runtime.suite_node import SuiteNode, declare_time_mode
 from auv_msgs_py.topics import topic_name
 
 from .scenario_sections import read_sim_scenario
@@ -57,32 +55,18 @@ from .step_semantics import published_measurement
 NODE_NAME = "noise_injector"
 
 
-class NoiseNode:
+class NoiseNode(SuiteNode):
     """Owns the rclpy node ``noise_injector`` and the per-sample measurement."""
 
-    def __init__(self, context: Any) -> None:
-        from rclpy.node import Node
-
-        self.node = node = Node(NODE_NAME, context=context)
-        try:
-            self._setup(node)
-        except BaseException:
-            node.destroy_node()
-            raise
+    NODE_NAME = NODE_NAME
 
     def _setup(self, node: Any) -> None:
         from nav_msgs.msg import Odometry
 
-        default_use_sim_time(node)
-        self.step_clock = StepClock(node)
-        self.run = Participant(node)
-        self.common = common = declare_common(node)
-        self.run.patience = common.step_timeout
+        common = self.join_run(node)
         scenario = read_sim_scenario(common.scenario_file)
         sim = scenario.simulation
-        mode = declare_typed(node, "time_mode", "", "lockstep | realtime ('' = the scenario's)", True) or sim.time_mode
-        if mode not in ("lockstep", "realtime"):
-            raise ConfigError("time_mode", f"must be 'lockstep', 'realtime' or '', got {mode!r}")
+        mode = declare_time_mode(node, sim.time_mode)
         self.time_mode = mode
         self.realtime = declare_realtime_settings(node)
         self._loop: RealtimeLoop | None = None

@@ -78,7 +78,6 @@ from auv_msgs_py.ros_runtime.node_main import (
     EXIT_RUNTIME_ERROR,
     run_node,
 )
-from auv_msgs_py.ros_runtime.participant import Participant
 from auv_msgs_py.ros_runtime.qos_profiles import topic_qos
 from auv_msgs_py.ros_runtime.realtime_scheduling import (
     PeriodicDeadlines,
@@ -86,8 +85,9 @@ from auv_msgs_py.ros_runtime.realtime_scheduling import (
     declare_realtime_settings,
     node_logger,
 )
-from auv_msgs_py.ros_runtime.scenario_params import declare_common, declare_frame_convention, declare_typed
+from auv_msgs_py.ros_runtime.scenario_params import declare_frame_convention, declare_typed
 from auv_msgs_py.ros_runtime.wire_conventions import wrench_from_numbers
+from auv_msgs_py.ros_runtime.suite_node import SuiteNode, declare_time_mode
 from auv_msgs_py.topics import topic_name
 
 from ..plant import Plant
@@ -102,29 +102,16 @@ NODE_NAME = "simulator"
 REALTIME_LINGER_S = 0.2
 
 
-class SimulatorNode:
+class SimulatorNode(SuiteNode):
     """Builds the rclpy node; the step logic lives here (composition keeps the Node API separate)."""
 
-    def __init__(self, context: Any) -> None:
-        from rclpy.node import Node
-
-        self.node = node = Node(NODE_NAME, context=context)
-        try:
-            self._setup(node)
-        except BaseException:
-            node.destroy_node()
-            raise
+    NODE_NAME = NODE_NAME
 
     def _setup(self, node: Any) -> None:
-        self.run = Participant(node)
-        common = declare_common(node)
-        self.run.patience = common.step_timeout
-        self.common = common
+        common = self.join_run(node, follows_clock=False)
         scenario = read_sim_scenario(common.scenario_file)
         sim = scenario.simulation
-        mode = declare_typed(node, "time_mode", "", "lockstep | realtime ('' = the scenario's)", True) or sim.time_mode
-        if mode not in ("lockstep", "realtime"):
-            raise ConfigError("time_mode", f"must be 'lockstep', 'realtime' or '', got {mode!r}")
+        mode = declare_time_mode(node, sim.time_mode)
         factor = declare_typed(node, "realtime_factor", 1.0, "realtime: simulated s per wall s", True)
         if not factor > 0.0:
             raise ConfigError("realtime_factor", f"must be > 0, got {factor!r}")
