@@ -10,20 +10,15 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any, Literal, Mapping
 
-from auv_msgs_py.config_loading import ConfigError, build_dataclass, load_yaml_mapping, share_file
+from auv_msgs_py.config_loading import ConfigError, build_dataclass, require_kind, require_mapping
 from auv_control.lqr import LqrConfig
 from auv_control.mrac import MracConfig
 from auv_control.mrafc import MrafcConfig
 from auv_guidance.guidance_config import RegulationSpec, SpiralSpec
-from auv_sim.disturbance import (
-    ConstantWrenchConfig,
-    DisturbanceSetConfig,
-    StepWrenchConfig,
-    WavePulseConfig,
-)
+from auv_sim.disturbance import DisturbanceSetConfig
+from auv_sim.nodes.scenario_sections import DISTURBANCE_KINDS, build_disturbance, build_vehicle, vehicle_file_path
 from auv_sim.sensor_noise import GaussianNoiseConfig, PaperNoiseConfig, SensorNoiseConfig
 from auv_sim.vehicle_params import VehicleParams
 
@@ -45,49 +40,9 @@ def plain(value: Any) -> Any:
     return value
 
 
-def _mapping(data: Any, field_name: str) -> Mapping[str, Any]:
-    if not isinstance(data, Mapping):
-        raise ConfigError(field_name, f"expected a mapping, got {type(data).__name__}")
-    return data
-
-
-def _kind(data: Mapping[str, Any], field_name: str, kinds: tuple[str, ...]) -> str:
-    if "kind" not in data:
-        raise ConfigError(f"{field_name}.kind", f"missing required field (one of {list(kinds)})")
-    kind = data["kind"]
-    if kind not in kinds:
-        raise ConfigError(f"{field_name}.kind", f"must be one of {list(kinds)}, got {kind!r}")
-    return str(kind)
-
-
-# --------------------------------------------------------------------------------------- vehicle
-def vehicle_file_path(name_or_path: str) -> Path:
-    """``paper_auv`` -> auv_sim's config/paper_auv.yaml; anything with a '/' or '.yaml' is a path."""
-    if "/" in name_or_path or name_or_path.endswith((".yaml", ".yml")):
-        return Path(name_or_path)
-    return share_file("auv_sim", f"config/{name_or_path}.yaml")
-
-
-def build_vehicle(data: Any, prefix: str = "vehicle") -> VehicleParams:
-    """VehicleParams of ``{file: NAME|PATH}`` or of the full inline parameter mapping."""
-    m = _mapping(data, prefix)
-    if "file" in m:
-        extra = sorted(set(m) - {"file"})
-        if extra:
-            raise ConfigError(f"{prefix}.{extra[0]}", "not allowed next to 'file' (give a file or inline parameters)")
-        if not isinstance(m["file"], str):
-            raise ConfigError(f"{prefix}.file", f"expected a vehicle name or path, got {m['file']!r}")
-        try:
-            path = vehicle_file_path(m["file"])
-        except FileNotFoundError:
-            raise ConfigError(f"{prefix}.file", f"no vehicle file named {m['file']!r} in auv_sim/config") from None
-        raw = load_yaml_mapping(path)
-        section = raw.get("vehicle", raw)
-        try:
-            return build_dataclass(VehicleParams, _mapping(section, prefix), prefix=prefix)
-        except ConfigError as exc:
-            raise ConfigError(exc.field, f"{exc.problem} (in {path})") from None
-    return build_dataclass(VehicleParams, m, prefix=prefix)
+# ----------------------------------------------------------------- vehicle and disturbance
+# build_vehicle, vehicle_file_path and build_disturbance are auv_sim's (auv_sim.nodes.scenario_sections,
+# which the simulator and the injectors read their scenario with): one parser for every reader.
 
 
 def vehicle_to_yaml(params: VehicleParams) -> dict[str, Any]:
@@ -101,8 +56,8 @@ TRAJECTORY_KINDS: tuple[str, ...] = ("spiral", "regulation")
 
 def build_trajectory(data: Any, prefix: str = "trajectory") -> SpiralSpec | RegulationSpec:
     """SpiralSpec (``kind: spiral``) or RegulationSpec (``kind: regulation``) of a trajectory section."""
-    m = _mapping(data, prefix)
-    kind = _kind(m, prefix, TRAJECTORY_KINDS)
+    m = require_mapping(data, prefix)
+    kind = require_kind(m, prefix, TRAJECTORY_KINDS)
     fields = {k: v for k, v in m.items() if k != "kind"}
     cls = SpiralSpec if kind == "spiral" else RegulationSpec
     return build_dataclass(cls, fields, prefix=prefix)
@@ -136,7 +91,7 @@ class ControllerSection:
 
 
 def build_controller(data: Any, prefix: str = "controller") -> ControllerSection:
-    return build_dataclass(ControllerSection, _mapping(data, prefix), prefix=prefix)
+    return build_dataclass(ControllerSection, require_mapping(data, prefix), prefix=prefix)
 
 
 def controller_to_yaml(section: ControllerSection) -> dict[str, Any]:
@@ -144,32 +99,9 @@ def controller_to_yaml(section: ControllerSection) -> dict[str, Any]:
 
 
 # ----------------------------------------------------------------------------------- disturbance
-_DISTURBANCE_KINDS: dict[str, tuple[type, str]] = {
-    "wave_pulse": (WavePulseConfig, "wave_pulses"),
-    "constant": (ConstantWrenchConfig, "constant"),
-    "step": (StepWrenchConfig, "steps"),
-}
-
-
-def build_disturbance(data: Any, prefix: str = "disturbance") -> DisturbanceSetConfig:
-    """DisturbanceSetConfig of a list of terms ``{kind: wave_pulse|constant|step, <fields>}`` (empty: none)."""
-    if data is None:
-        data = []
-    if not isinstance(data, (list, tuple)):
-        raise ConfigError(prefix, f"expected a list of disturbance terms (empty for none), got {type(data).__name__}")
-    groups: dict[str, list[Any]] = {attr: [] for _, attr in _DISTURBANCE_KINDS.values()}
-    for i, term in enumerate(data):
-        where = f"{prefix}[{i}]"
-        m = _mapping(term, where)
-        kind = _kind(m, where, tuple(_DISTURBANCE_KINDS))
-        cls, attr = _DISTURBANCE_KINDS[kind]
-        groups[attr].append(build_dataclass(cls, {k: v for k, v in m.items() if k != "kind"}, prefix=where))
-    return DisturbanceSetConfig(**{k: tuple(v) for k, v in groups.items()})
-
-
 def disturbance_to_yaml(config: DisturbanceSetConfig) -> list[dict[str, Any]]:
     out: list[dict[str, Any]] = []
-    for kind, (_, attr) in _DISTURBANCE_KINDS.items():
+    for kind, (_, attr) in DISTURBANCE_KINDS.items():
         for term in getattr(config, attr):
             d = plain(term)
             amp = d.get("amplitude")
@@ -215,8 +147,8 @@ def build_noise(data: Any, seed: int | None = None, prefix: str = "noise") -> No
     ``seed`` (the run's simulation.seed) becomes the model's seed; a ``seed`` given in the section
     must equal it (it is derived, not independent).
     """
-    m = dict(_mapping(data, prefix))
-    kind = _kind(m, prefix, NOISE_KINDS)
+    m = dict(require_mapping(data, prefix))
+    kind = require_kind(m, prefix, NOISE_KINDS)
     mode = m.pop("mode", "sensor")
     if mode not in ("sensor", "authors"):
         raise ConfigError(f"{prefix}.mode", f"must be one of ['sensor', 'authors'], got {mode!r}")

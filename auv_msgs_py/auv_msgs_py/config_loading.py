@@ -12,7 +12,7 @@ import sys
 import types
 import typing
 from pathlib import Path
-from typing import Any, Mapping, TypeVar
+from typing import Any, Mapping, Sequence, TypeVar
 
 import yaml
 
@@ -159,6 +159,23 @@ def require(condition: bool, field: str, problem: str) -> None:
     """Range-check helper for ``__post_init__``: raise ConfigError(field, problem) unless condition."""
     if not condition:
         raise ConfigError(field, problem)
+
+
+def require_mapping(data: Any, field: str) -> Mapping[str, Any]:
+    """``data`` if it is a mapping (a YAML section), else ConfigError naming ``field``."""
+    if not isinstance(data, Mapping):
+        raise ConfigError(field, f"expected a mapping, got {type(data).__name__}")
+    return data
+
+
+def require_kind(data: Mapping[str, Any], field: str, kinds: Sequence[str]) -> str:
+    """The section's ``kind`` entry, one of ``kinds``; ConfigError naming ``<field>.kind`` otherwise."""
+    if "kind" not in data:
+        raise ConfigError(f"{field}.kind", f"missing required field (one of {list(kinds)})")
+    kind = data["kind"]
+    if kind not in kinds:
+        raise ConfigError(f"{field}.kind", f"must be one of {list(kinds)}, got {kind!r}")
+    return str(kind)
 
 
 def share_file(package: str, relative: str) -> Path:

@@ -35,12 +35,12 @@ matched within startup_timeout), 1 (unexpected).
 from __future__ import annotations
 
 import sys
-from typing import Any, Mapping, Sequence
+from typing import Any, Sequence
 
 import numpy as np
 
 from auv_msgs_py import conversions as conv
-from auv_msgs_py.config_loading import ConfigError, build_dataclass
+from auv_msgs_py.config_loading import ConfigError, build_dataclass, require_kind, require_mapping
 from auv_msgs_py.ros_runtime.cdr_codecs import OdometryEncoder
 from auv_msgs_py.ros_runtime.lead_pacing import declare_lead_parameters
 from auv_msgs_py.ros_runtime.node_main import run_node
@@ -67,15 +67,10 @@ DEFAULT_PATH_MAX_POSES = 1000
 def build_trajectory(data: Any, dt: float, prefix: str = "trajectory") -> SpiralSpec | RegulationSpec:
     """SpiralSpec / RegulationSpec of a trajectory section (auv_eval.scenario_sections' adapter);
     ``dt`` (simulation.dt) is used when the section has none and must match when it has one."""
-    if not isinstance(data, Mapping):
-        raise ConfigError(prefix, f"expected a mapping, got {type(data).__name__}")
-    if "kind" not in data:
-        raise ConfigError(f"{prefix}.kind", f"missing required field (one of {list(TRAJECTORY_KINDS)})")
-    if data["kind"] not in TRAJECTORY_KINDS:
-        raise ConfigError(f"{prefix}.kind", f"must be one of {list(TRAJECTORY_KINDS)}, got {data['kind']!r}")
+    kind = require_kind(require_mapping(data, prefix), prefix, TRAJECTORY_KINDS)
     fields = {k: v for k, v in data.items() if k != "kind"}
     fields.setdefault("dt", dt)
-    spec = build_dataclass(SpiralSpec if data["kind"] == "spiral" else RegulationSpec, fields, prefix=prefix)
+    spec = build_dataclass(SpiralSpec if kind == "spiral" else RegulationSpec, fields, prefix=prefix)
     if int(round(spec.dt * 1e9)) != int(round(dt * 1e9)):
         raise ConfigError(f"{prefix}.dt", f"must equal simulation.dt = {dt} s (one reference sample per plant "
                                           f"step), got {spec.dt}")

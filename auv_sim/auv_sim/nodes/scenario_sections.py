@@ -12,9 +12,16 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal, Mapping
+from typing import Any, Literal
 
-from auv_msgs_py.config_loading import ConfigError, build_dataclass, load_yaml_mapping, share_file
+from auv_msgs_py.config_loading import (
+    ConfigError,
+    build_dataclass,
+    load_yaml_mapping,
+    require_kind,
+    require_mapping,
+    share_file,
+)
 from auv_msgs_py.ros_runtime.scenario_params import load_scenario, read_section
 
 from ..disturbance import (
@@ -31,30 +38,24 @@ from ..vehicle_params import VehicleParams
 NoiseMode = Literal["sensor", "authors"]
 NOISE_KINDS: tuple[str, ...] = ("none", "paper", "gaussian")
 NOISE_MODES: tuple[str, ...] = ("sensor", "authors")
-_DISTURBANCE_KINDS: dict[str, tuple[type, str]] = {
+#: disturbance term kind -> (its config dataclass, the DisturbanceSetConfig field it goes to)
+DISTURBANCE_KINDS: dict[str, tuple[type, str]] = {
     "wave_pulse": (WavePulseConfig, "wave_pulses"),
     "constant": (ConstantWrenchConfig, "constant"),
     "step": (StepWrenchConfig, "steps"),
 }
 
 
-def _mapping(data: Any, field_name: str) -> Mapping[str, Any]:
-    if not isinstance(data, Mapping):
-        raise ConfigError(field_name, f"expected a mapping, got {type(data).__name__}")
-    return data
-
-
-def _kind(data: Mapping[str, Any], field_name: str, kinds: tuple[str, ...]) -> str:
-    if "kind" not in data:
-        raise ConfigError(f"{field_name}.kind", f"missing required field (one of {list(kinds)})")
-    if data["kind"] not in kinds:
-        raise ConfigError(f"{field_name}.kind", f"must be one of {list(kinds)}, got {data['kind']!r}")
-    return str(data["kind"])
+def vehicle_file_path(name_or_path: str) -> Path:
+    """``paper_auv`` -> auv_sim's config/paper_auv.yaml; anything with a '/' or '.yaml' is a path."""
+    if "/" in name_or_path or name_or_path.endswith((".yaml", ".yml")):
+        return Path(name_or_path)
+    return share_file("auv_sim", f"config/{name_or_path}.yaml")
 
 
 def build_vehicle(data: Any, prefix: str = "vehicle") -> VehicleParams:
     """VehicleParams of ``{file: NAME|PATH}`` (a file in auv_sim/config or a path) or the inline mapping."""
-    m = _mapping(data, prefix)
+    m = require_mapping(data, prefix)
     if "file" not in m:
         return build_dataclass(VehicleParams, m, prefix=prefix)
     extra = sorted(set(m) - {"file"})
@@ -64,19 +65,18 @@ def build_vehicle(data: Any, prefix: str = "vehicle") -> VehicleParams:
     if not isinstance(name, str):
         raise ConfigError(f"{prefix}.file", f"expected a vehicle name or path, got {name!r}")
     try:
-        path = Path(name) if "/" in name or name.endswith((".yaml", ".yml")) else \
-            share_file("auv_sim", f"config/{name}.yaml")
+        path = vehicle_file_path(name)
     except FileNotFoundError:
         raise ConfigError(f"{prefix}.file", f"no vehicle file named {name!r} in auv_sim/config") from None
     raw = load_yaml_mapping(path)
     try:
-        return build_dataclass(VehicleParams, _mapping(raw.get("vehicle", raw), prefix), prefix=prefix)
+        return build_dataclass(VehicleParams, require_mapping(raw.get("vehicle", raw), prefix), prefix=prefix)
     except ConfigError as exc:
         raise ConfigError(exc.field, f"{exc.problem} (in {path})") from None
 
 
 def build_simulation(data: Any, prefix: str = "simulation") -> SimulationConfig:
-    return build_dataclass(SimulationConfig, _mapping(data, prefix), prefix=prefix)
+    return build_dataclass(SimulationConfig, require_mapping(data, prefix), prefix=prefix)
 
 
 def build_disturbance(data: Any, prefix: str = "disturbance") -> DisturbanceSetConfig:
@@ -85,11 +85,11 @@ def build_disturbance(data: Any, prefix: str = "disturbance") -> DisturbanceSetC
         data = []
     if not isinstance(data, (list, tuple)):
         raise ConfigError(prefix, f"expected a list of disturbance terms (empty for none), got {type(data).__name__}")
-    groups: dict[str, list[Any]] = {attr: [] for _, attr in _DISTURBANCE_KINDS.values()}
+    groups: dict[str, list[Any]] = {attr: [] for _, attr in DISTURBANCE_KINDS.values()}
     for i, term in enumerate(data):
         where = f"{prefix}[{i}]"
-        m = _mapping(term, where)
-        cls, attr = _DISTURBANCE_KINDS[_kind(m, where, tuple(_DISTURBANCE_KINDS))]
+        m = require_mapping(term, where)
+        cls, attr = DISTURBANCE_KINDS[require_kind(m, where, tuple(DISTURBANCE_KINDS))]
         groups[attr].append(build_dataclass(cls, {k: v for k, v in m.items() if k != "kind"}, prefix=where))
     return DisturbanceSetConfig(**{k: tuple(v) for k, v in groups.items()})
 
@@ -115,8 +115,8 @@ class NoiseSetting:
 def build_noise(data: Any, seed: int, prefix: str = "noise") -> NoiseSetting:
     """NoiseSetting of ``{kind: none}`` or ``{kind: paper|gaussian, mode: sensor|authors, <fields>}``;
     the model's seed is simulation.seed (a ``seed`` given in the section must equal it)."""
-    m = dict(_mapping(data, prefix))
-    kind = _kind(m, prefix, NOISE_KINDS)
+    m = dict(require_mapping(data, prefix))
+    kind = require_kind(m, prefix, NOISE_KINDS)
     mode = m.pop("mode", "sensor")
     if mode not in NOISE_MODES:
         raise ConfigError(f"{prefix}.mode", f"must be one of {list(NOISE_MODES)}, got {mode!r}")
