@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Speed of the control core: one full 125 s paper-profile run per controller (wall time, real-time
-factor), the MRAFC update alone (per-call p50/p99) and the LMI synthesis time. Baseline measured in
+factor), the MRAFC update alone (per-call p50/p99), where an MRAFC step goes (update, plant,
+runner) and the LMI synthesis time. Baseline measured in
 the same run: a plain numpy loop of the same length doing one 12x12 mat-vec per step (what a loop
 of numpy calls costs on this machine), so the ratios travel between machines.
 Targets: each full run <= 1 s, MRAFC update p99 <= 0.2 ms, LMI synthesis <= 2 s.
@@ -41,6 +42,25 @@ def timed_run(vehicle: Vehicle, ctrl: object, ref: object, x0: np.ndarray, n: in
     return time.perf_counter() - t0
 
 
+def print_step_breakdown(vehicle: Vehicle, ref: object, x0: np.ndarray, n: int, update_s: np.ndarray) -> None:
+    """Where one MRAFC paper-run step goes: the controller update (timed above), the plant's Euler
+    step, and the rest of the runner (input checks, logs, reference lookup) as the remainder."""
+    ctrl = make_controller("mrafc", vehicle)
+    run = run_closed_loop(Plant(vehicle, "euler"), ctrl, ref, x0, 0.005, n)
+    plant = Plant(vehicle, "euler")
+    zero = np.zeros(6)
+    steps = []
+    for _ in range(3):
+        t0 = time.perf_counter()
+        for k in range(n):
+            plant.step(run.x_true[k], run.thrusts[k], 0.005, tau_ext=zero)
+        steps.append((time.perf_counter() - t0) / n)
+    full = min(timed_run(vehicle, ctrl, ref, x0, n, False) for _ in range(3)) / n
+    update, plant_step = float(np.median(update_s)), min(steps)
+    print(f"MRAFC step breakdown: {full * 1e6:.1f} us per step = update {update * 1e6:.1f} (median) + plant "
+          f"{plant_step * 1e6:.1f} + runner {(full - update - plant_step) * 1e6:.1f} us (remainder)")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--repeats", type=int, default=3, help="runs per controller and variant (minimum kept)")
@@ -76,6 +96,7 @@ def main() -> None:
     print(f"MRAFC update alone: p50 {p50 * 1e3:.1f} us, p99 {p99 * 1e3:.1f} us "
           f"(target p99 <= 200 us: {'OK' if p99 <= 0.2 else 'MISSED'}); "
           f"p50 = {p50 * 1e-3 / (base / n):.1f}x one baseline step")
+    print_step_breakdown(vehicle, ref, x0, n, per_call)
     models = design_models(vehicle)
     with tempfile.TemporaryDirectory() as cache:
         t0 = time.perf_counter()
