@@ -209,6 +209,8 @@ def run_closed_loop(plant: Any, controller: Any, reference: Any, x0: np.ndarray,
     # per-call checks are skipped when it offers that (auv_control.Controller.update_checked)
     update = getattr(controller, "update_checked", None) or controller.update
     check_feedback = noise is not None
+    samples = list(zip(reference.eta, reference.nu))  # (eta_ref, nu_ref) row views; past the end the last is held
+    last_sample = len(samples) - 1
     # the loop allocates many short-lived objects and no reference cycles: the cyclic collector is
     # paused for it (about 3 % of a run) and restored afterwards
     with _paused_collector(), np.errstate(over="ignore", invalid="ignore"):
@@ -234,10 +236,10 @@ def run_closed_loop(plant: Any, controller: Any, reference: Any, x0: np.ndarray,
             if check_feedback and not _all_finite(m.x_feedback):
                 raise ValueError(f"the noise model gave a non-finite measurement at step {k}")
             last_meas = x_published if noise_mode == "sensor" else None
-            eta_ref, nu_ref = reference_sample(reference, k)
+            eta_ref, nu_ref = samples[k if k < last_sample else last_sample]  # reference_sample(reference, k)
             tau_ext = no_wrench if disturbance is None else external_wrench(disturbance, k, dt_ns)
             out = update(step_time(k, dt_ns), m.x_feedback, eta_ref if wire is None else wire.reference(eta_ref),
-                         nu_ref, heading_xy=m.heading_xy)
+                         nu_ref, m.heading_xy)
             tau_c = out.tau_c
             if not _all_finite(tau_c):
                 diverged_at = k
@@ -247,7 +249,7 @@ def run_closed_loop(plant: Any, controller: Any, reference: Any, x0: np.ndarray,
                 internal_keys = list(values)
                 internal_shapes = [np.shape(values[key]) for key in internal_keys]
                 layout += [(key, math.prod(shape)) for key, shape in zip(internal_keys, internal_shapes)]
-                rows = np.zeros((n, sum(size for _, size in layout)))
+                rows = np.empty((n, sum(size for _, size in layout)))  # rows[:done] are all written
                 pick_internals = _picker(internal_keys)
             parts = (x, x_published, eta_ref, nu_ref, tau_c, out.thrusts, out.tau, tau_ext, *pick_internals(values))
             try:
