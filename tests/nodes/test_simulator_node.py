@@ -142,9 +142,11 @@ def test_realtime_mode_is_paced_by_the_wall_clock(start_node, peer, scenario) ->
     assert wait_exit(node, peer, timeout=20.0) == 0
     peer.spin_for(0.2)
     stamps = [conv.header_stamp_ns(m) for _, m in states]
-    assert stamps == sorted(stamps) and len(stamps) >= 0.8 * (n + 1) and stamps[-1] == n * DT_NS
+    got = f"{len(stamps)} of {n + 1} samples, last stamp {stamps[-1] if stamps else None}"
+    assert stamps == sorted(stamps) and len(stamps) >= 0.8 * (n + 1) and stamps[-1] == n * DT_NS, got
     wall = states[-1][0] - states[0][0]
-    assert wall == pytest.approx((stamps[-1] - stamps[0]) * 1e-9, rel=0.5)  # ~1 simulated s per wall s
+    simulated = (stamps[-1] - stamps[0]) * 1e-9
+    assert wall == pytest.approx(simulated, rel=0.5), f"{wall:.3f} s wall for {simulated:.3f} s simulated ({got})"
     assert conv.odometry_to_state(states[-1][1])[6] > 0.0  # the surge thrust accelerated the vehicle
 
 
