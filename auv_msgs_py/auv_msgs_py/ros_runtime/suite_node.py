@@ -43,6 +43,18 @@ class SuiteNode:
     def _setup(self, node: Any) -> None:
         raise NotImplementedError
 
+    # ------------------------------------------------------------------ node_main protocol
+    _loop: Any = None  # the node's realtime_scheduling.RealtimeLoop while one runs, stopped at exit
+
+    @property
+    def exit_code(self) -> int | None:
+        return self.run.exit_code
+
+    def finish(self) -> None:
+        if self._loop is not None:
+            self._loop.stop()
+        self.run.flush()
+
     def join_run(self, node: Any, follows_clock: bool = True) -> CommonParameters:
         """Set ``self.run`` (Participant) and ``self.common`` (the common parameters, their
         step_timeout as the run's patience); with ``follows_clock`` also turn use_sim_time on by
@@ -88,14 +100,6 @@ class StepSamplePublisher(SuiteNode):
 
     def _before_gate(self) -> None:
         """Called by ``start`` before the gate opens (e.g. to publish a latched message)."""
-
-    # ------------------------------------------------------------------ node_main protocol
-    @property
-    def exit_code(self) -> int | None:
-        return self.run.exit_code
-
-    def finish(self) -> None:
-        self.run.flush()
 
     def start(self, executor: Any) -> None:
         self._executor = executor

@@ -90,15 +90,6 @@ class NoiseNode(SuiteNode):
                                    topic_qos("odom_measured", mode))
         self.sub: Any = None
 
-    @property
-    def exit_code(self) -> int | None:
-        return self.run.exit_code
-
-    def finish(self) -> None:
-        if self._loop is not None:
-            self._loop.stop()
-        self.run.flush()
-
     def start(self, executor: Any) -> None:
         rec = 1 if self.common.wait_for_recorder else 0
         who = "controller" + (" + recorder" if rec else "")

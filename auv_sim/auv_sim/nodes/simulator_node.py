@@ -171,16 +171,7 @@ class SimulatorNode(SuiteNode):
         self._max_late_ns = 0
         self._finished_at: float | None = None
 
-    # ------------------------------------------------------------------ node_main protocol
-    @property
-    def exit_code(self) -> int | None:
-        return self.run.exit_code
-
-    def finish(self) -> None:
-        if self._loop is not None:
-            self._loop.stop()
-        self.run.flush()
-
+    # ------------------------------------------------------------------ node_main protocol (exit_code, finish: SuiteNode)
     def start(self, executor: Any) -> None:
         self._executor = executor
         requirements = [
