@@ -29,6 +29,12 @@ def _seconds(data: Mapping[str, Any], name: str, required: bool = True) -> float
     return float(v)
 
 
+def step_index(stamp_ns: int, dt_ns: int) -> int | None:
+    """k for a stamp t_k = k dt_ns, None if the stamp is not on the step grid or negative."""
+    k, rest = divmod(int(stamp_ns), dt_ns)
+    return k if rest == 0 and k >= 0 else None
+
+
 @dataclass(frozen=True)
 class StepTiming:
     """dt_ns, number of steps N (samples k = 0 .. N), controller period in steps, time mode."""
@@ -43,8 +49,7 @@ class StepTiming:
 
     def step_of(self, stamp_ns: int) -> int | None:
         """k for a stamp t_k = k dt_ns, None if the stamp is not on the step grid or negative."""
-        k, rest = divmod(int(stamp_ns), self.dt_ns)
-        return k if rest == 0 and k >= 0 else None
+        return step_index(stamp_ns, self.dt_ns)
 
 
 def step_timing(simulation: Any) -> StepTiming:

@@ -20,6 +20,7 @@ from .lockstep_gate import PublisherReaders
 from .node_main import EXIT_OK
 from .participant import Participant
 from .qos_profiles import topic_qos
+from .scenario_timing import step_index
 from .scenario_params import CommonParameters, declare_common, declare_typed
 
 TIME_MODES = ("lockstep", "realtime")
@@ -133,8 +134,8 @@ class StepSamplePublisher(SuiteNode):
         except ValueError as exc:
             self.node.get_logger().warning(f"ignoring /clock: {exc}", throttle_duration_sec=5.0)
             return
-        k, rest = divmod(t_ns, self.dt_ns)
-        if rest or k < 0:
+        k = step_index(t_ns, self.dt_ns)
+        if k is None:
             self.node.get_logger().warning(f"ignoring /clock {t_ns} ns: not on the step grid (dt {self.dt_ns} ns)",
                                            throttle_duration_sec=5.0)
             return

@@ -46,6 +46,7 @@ from auv_msgs_py.ros_runtime.node_main import EXIT_OK, run_node
 from auv_msgs_py.ros_runtime.qos_profiles import topic_qos
 from auv_msgs_py.ros_runtime.realtime_scheduling import RealtimeLoop, declare_realtime_settings, node_logger
 from auv_msgs_py.ros_runtime.scenario_params import declare_frame_convention
+from auv_msgs_py.ros_runtime.scenario_timing import step_index
 from auv_msgs_py.ros_runtime.suite_node import SuiteNode, declare_time_mode
 from auv_msgs_py.topics import topic_name
 
@@ -116,8 +117,8 @@ class NoiseNode(SuiteNode):
             self.node.get_logger().warning(f"ignoring true odometry: {exc}", throttle_duration_sec=5.0)
             return
         problem = sample.problem(*self.frames)
-        k, rest = divmod(sample.stamp_ns, self.dt_ns)
-        if problem is None and (rest or k < 0):
+        k = step_index(sample.stamp_ns, self.dt_ns)
+        if problem is None and k is None:
             problem = f"stamp {sample.stamp_ns} ns is not on the step grid (dt {self.dt_ns} ns)"
         if problem is not None:
             self.node.get_logger().warning(f"ignoring true odometry: {problem}", throttle_duration_sec=5.0)
