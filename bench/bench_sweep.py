@@ -23,8 +23,10 @@ import tempfile
 import time
 from pathlib import Path
 
+import yaml
+
 from auv_eval.experiment.runner import run_controller, simulate
-from auv_eval.experiment.scenario import Overrides, resolve_scenario
+from auv_eval.experiment.scenario import Overrides, load_scenario_source, resolve_scenario
 from auv_eval.sweeps.definition import SweepSpec
 from auv_eval.sweeps.plan import MAX_BATCH
 from auv_eval.sweeps.runner import default_jobs, run_sweep
@@ -41,19 +43,26 @@ def main() -> None:
     parser.add_argument("--paired-duration", type=float, default=10.0, help="simulated s of the paired estimate")
     parser.add_argument("--profile", choices=("paper", "default"), default="paper")
     parser.add_argument("--scheduler", default="processes", help="processes, local (dask) or a dask address")
+    parser.add_argument("--no-estimator", action="store_true", help="default profile with the estimator off")
     args = parser.parse_args()
     jobs = args.jobs or default_jobs()
-    sc = resolve_scenario("paper_noise", args.profile, Overrides(duration=args.duration, controller="mrafc"))
-    print(f"paper_noise / mrafc / {args.profile}, scheduler {args.scheduler}: {sc.simulation.integrator}, dt {sc.simulation.dt} s, "
-          f"{sc.simulation.duration:g} s simulated, {sc.simulation.n_steps + 1} samples; {jobs} job(s)")
     tmp = Path(tempfile.mkdtemp(prefix="bench_sweep_"))
+    scenario = "paper_noise"
+    if args.no_estimator:  # paper_noise with ``estimator: {enabled: false}``
+        data, _ = load_scenario_source(scenario)
+        scenario = str(tmp / "paper_noise.yaml")
+        Path(scenario).write_text(yaml.safe_dump({**data, "estimator": {"enabled": False}}))
+    sc = resolve_scenario(scenario, args.profile, Overrides(duration=args.duration, controller="mrafc"))
+    print(f"paper_noise / mrafc / {args.profile}, estimator {sc.estimator.enabled}, scheduler {args.scheduler}: "
+          f"{sc.simulation.integrator}, dt {sc.simulation.dt} s, "
+          f"{sc.simulation.duration:g} s simulated, {sc.simulation.n_steps + 1} samples; {jobs} job(s)")
     try:
         t0, c0 = time.perf_counter(), time.process_time()
         run = run_controller(sc, "mrafc", tmp / "single", write_bag=False)
         one, one_cpu = time.perf_counter() - t0, time.process_time() - c0
         print(f"one run (auv-experiment run --no-bag path): {one:.2f} s wall ({one_cpu:.2f} s CPU), closed loop {run.sim_seconds:.2f} s, "
               f"rms x {run.metrics['rms']['x']:.4g} m")
-        spec = SweepSpec(scenario="paper_noise", profile=args.profile, controllers=("mrafc",), seeds=args.seeds,
+        spec = SweepSpec(scenario=scenario, profile=args.profile, controllers=("mrafc",), seeds=args.seeds,
                          duration=args.duration)
         t0, c0 = time.perf_counter(), time.process_time()
         outcome = run_sweep(spec, tmp / "sweep", jobs=jobs, progress=False, scheduler=args.scheduler)

@@ -18,9 +18,9 @@ from auv_sim.plant import Plant
 from auv_sim.vehicle import Vehicle
 from auv_eval.experiment.runner import run_metrics, simulate
 from auv_eval.experiment.scenario import Overrides, resolve_scenario
-from auv_eval.sweeps.batched_controllers import normalized_memberships
+from auv_control.batched import normalized_memberships
 from auv_eval.sweeps.batched_loop import batched_metrics, run_batched_loop, seed_metrics, seed_run_metrics
-from auv_eval.sweeps.batched_plant import BatchedPlant
+from auv_sim.batched_plant import BatchedPlant
 from auv_eval.sweeps.scenario_edits import with_seed
 
 TOL = 1e-9  # the brief's tolerance; the ensemble is in fact bit-identical (checked separately)

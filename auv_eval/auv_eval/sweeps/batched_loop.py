@@ -21,9 +21,10 @@ from ..experiment.closed_loop import ClosedLoopResult
 from ..experiment.runner import RunParts, build_parts, run_metrics
 from ..metrics import DEFAULT_DIVERGENCE_THRESHOLD_M
 from ..experiment.scenario import Scenario
-from .batched_controllers import batched_controller, has_batched_twin
+from auv_control.batched import batched_controller
+from auv_sim.batched_estimation import BatchedFeedbackEstimator
 from .batched_noise import BatchedNoise
-from .batched_plant import BatchedPlant
+from auv_sim.batched_plant import BatchedPlant
 from .scenario_edits import with_seed
 from .streaming_metrics import StreamingMetrics
 
@@ -77,12 +78,14 @@ def _batched_measure(noise: BatchedNoise | None, k: int, x: np.ndarray, mode: st
 @dataclass
 class BatchedRun:
     """Outcome of run_batched_loop: the step times, each run's stop step (n_samples if it ran through),
-    the running metric sums, and the full logs if they were asked for."""
+    the running metric sums, the full logs if they were asked for, and with an estimator its pose
+    counts (3, B: accepted, non-finite, gated) and summed squared position errors (B, 3)."""
 
     t: np.ndarray
     stopped_at: np.ndarray
     sums: StreamingMetrics
     logs: BatchedLogs | None
+    estimator: tuple[np.ndarray, np.ndarray] | None = None
 
 
 def run_batched_loop(scenario: Scenario, controller: str, seeds: Sequence[int],
@@ -90,7 +93,8 @@ def run_batched_loop(scenario: Scenario, controller: str, seeds: Sequence[int],
                      keep_logs: bool = False) -> tuple[BatchedRun, RunParts]:
     """Simulate ``controller`` on ``scenario`` for every seed (simulation.seed and the noise seed) at once;
     samples k = 0 .. N as experiment.simulate. ``on_progress(k + 1, N + 1)`` about every 1000 steps.
-    A perturbed plant (plant section) is refused: the ensemble steps the nominal vehicle only."""
+    A perturbed plant (plant section) is refused: the ensemble steps the nominal vehicle only. With an
+    estimator (sensor mode) the controller sees each seed's estimate (auv_sim.batched_estimation)."""
     if not scenario.plant.nominal:
         raise ValueError(f"scenario {scenario.name!r}: the batched ensemble has no perturbed plant (plant section); "
                          "run it seed by seed (batched_metrics does)")
@@ -104,6 +108,10 @@ def run_batched_loop(scenario: Scenario, controller: str, seeds: Sequence[int],
     plant = BatchedPlant(parts.vehicle, sim.integrator)
     ctl = batched_controller(parts.controller)
     noise = BatchedNoise(scenario.noise, seeds) if parts.noise is not None else None
+    est = None if parts.estimator is None else BatchedFeedbackEstimator(parts.estimator, b)
+    est_sq = np.zeros((b, 3))
+    if est is not None:
+        est.reset()
     mode = scenario.noise.mode
     x = np.tile(parts.x0, (b, 1))
     ctl.reset(x)
@@ -130,6 +138,15 @@ def run_batched_loop(scenario: Scenario, controller: str, seeds: Sequence[int],
                 x[gone] = parts.x0  # a finite stand-in: the row is no longer recorded
             m_fb, heading_xy, att = _batched_measure(noise, k, x, mode, last)
             last = m_fb if mode == "sensor" else None
+            if est is not None:  # closed_loop.run_closed_loop: a non-finite estimate stops the run
+                m_fb = est.estimate(m_fb, None if held is None else held.thrusts, active)
+                bad = active & ~np.all(np.isfinite(m_fb), axis=1)
+                if bad.any():
+                    stopped[bad] = k
+                    active &= ~bad
+                    if not active.any():
+                        break
+                    m_fb[bad] = parts.x0
             eta_ref, nu_ref = parts.reference.held_sample(k)
             tau_ext = external_wrench(parts.disturbance, k, dt_ns)
             if held is None or k % every == 0:
@@ -141,6 +158,9 @@ def run_batched_loop(scenario: Scenario, controller: str, seeds: Sequence[int],
                 if not active.any():
                     break
             sums.add(k, x, held.x_ref, eta_ref, held.thrusts, active)
+            if est is not None:
+                err = m_fb[:, :3] - x[:, :3]
+                est_sq += np.where(active[:, None], err * err, 0.0)
             if logs is not None:
                 logs.x_true[k] = x
                 logs.x_ref[k] = held.x_ref
@@ -154,17 +174,20 @@ def run_batched_loop(scenario: Scenario, controller: str, seeds: Sequence[int],
     if logs is not None:
         logs.stopped_at = stopped.copy()
         logs.x_final = x.copy()
-    return BatchedRun(t_log, stopped, sums, logs), parts
+    counts = None if est is None else (est.pose_counts, est_sq)
+    return BatchedRun(t_log, stopped, sums, logs, counts), parts
 
 
-def _metrics_shell(scenario: Scenario, controller: str, parts: RunParts, with_x_ref: bool) -> dict[str, Any]:
+def _metrics_shell(scenario: Scenario, controller: str, parts: RunParts, with_x_ref: bool,
+                   with_estimate: bool = False) -> dict[str, Any]:
     """run_metrics' dict for a one-sample probe run: its run-info keys are the seed's; its metric
-    numbers are replaced by the caller."""
+    (and estimator) numbers are replaced by the caller."""
     one = np.zeros((1, 6))
     probe = ClosedLoopResult(t=np.zeros(1), x_true=np.zeros((1, 12)), x_meas=np.zeros((1, 12)), eta_ref=one,
                              nu_ref=one, tau_c=one, thrusts=np.zeros((1, parts.vehicle.allocation.count)), tau=one,
                              tau_ext=one,
-                             internals={"x_ref": np.zeros((1, 12))} if with_x_ref else {})
+                             internals={"x_ref": np.zeros((1, 12))} if with_x_ref else {},
+                             x_est=np.zeros((1, 12)) if with_estimate else None)
     return run_metrics(scenario, controller, probe, parts)
 
 
@@ -185,10 +208,16 @@ def seed_metrics(scenario: Scenario, controller: str, parts: RunParts, run: Batc
     step (no finite sample) has no numbers (None) and diverged at t = 0."""
     samples = int(run.stopped_at[i])
     n = len(run.t)
-    m = _metrics_shell(scenario, controller, parts, with_x_ref=samples > 0)
+    m = _metrics_shell(scenario, controller, parts, with_x_ref=samples > 0,
+                       with_estimate=samples > 0 and run.estimator is not None)
     if samples == 0:
         return _no_samples(m)
     m.update(run.sums.result(i, samples, run.t))
+    if run.estimator is not None:  # runner.estimator_metrics
+        counts, sq = run.estimator
+        m["estimator"].update(pose_accepted=int(counts[0, i]), pose_non_finite=int(counts[1, i]),
+                              pose_gated=int(counts[2, i]),
+                              position_error_rms=dict(zip(("x", "y", "z"), map(float, np.sqrt(sq[i] / samples)))))
     if samples < n:  # stopped: as experiment.run_metrics for result.diverged_at
         t_stop = scenario.simulation.time_ns(samples) * 1e-9
         if not m["diverged"] or (m["divergence_time"] is not None and m["divergence_time"] > t_stop):
@@ -209,11 +238,9 @@ def batched_metrics(scenario: Scenario, controller: str, seeds: Sequence[int],
                     on_progress: Callable[[int, int], None] | None = None) -> list[dict[str, Any]]:
     """experiment.run_metrics' dict of each seed's run (the seed's scenario via with_seed), in seed order.
 
-    A law with no batched twin (the ``design: tracking`` laws), a perturbed plant (plant section) and any
-    law behind a state estimator run seed by seed on the scalar loop: the same numbers, without the
-    ensemble's speed."""
-    if (not has_batched_twin(scenario.controller.config_of(controller)) or not scenario.plant.nominal
-            or scenario.estimator.enabled):
+    A perturbed plant (plant section) and an estimator with external-wrench states run seed by seed
+    on the scalar loop: the same numbers, without the ensemble's speed."""
+    if not scenario.plant.nominal or (scenario.estimator.enabled and any(scenario.estimator.config.wrench_walk_std)):
         from ..experiment.runner import simulate
 
         out = []

@@ -21,7 +21,7 @@ from auv_sim.vehicle import Vehicle
 
 def _compile(source: str, name: str) -> Callable:
     namespace: dict = {"sin": np.sin, "cos": np.cos, "abs": np.abs, "minimum": np.minimum, "maximum": np.maximum}
-    exec(compile(source, f"<auv_eval batched {name}>", "exec"), namespace)  # noqa: S102 - generated here
+    exec(compile(source, f"<auv_sim batched {name}>", "exec"), namespace)  # noqa: S102 - generated here
     return namespace[name]
 
 

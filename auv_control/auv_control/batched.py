@@ -301,13 +301,15 @@ class BatchedMrafc(_Batched):
         return tau_c, x_ref
 
 
-def has_batched_twin(config: Any) -> bool:
-    """True for the authors' laws (``design: paper``), which this module batches bit for bit."""
-    return getattr(config, "design", "paper") == "paper"
+def batched_controller(scalar: Any) -> Any:
+    """The batched twin of a scalar auv_control controller: the authors' LqrController, MracController,
+    MrafcController here, a ``design: tracking`` law auv_control.tracking.batched's."""
+    from auv_control.tracking.base import TrackingController  # the tracking laws import this module
 
+    if isinstance(scalar, TrackingController):
+        from auv_control.tracking.batched import batched_tracking_law
 
-def batched_controller(scalar: Any) -> _Batched:
-    """The batched twin of a scalar auv_control controller (LqrController, MracController, MrafcController)."""
+        return batched_tracking_law(scalar)
     if isinstance(scalar, MrafcController):
         return BatchedMrafc(scalar)
     if isinstance(scalar, MracController):
@@ -318,4 +320,4 @@ def batched_controller(scalar: Any) -> _Batched:
 
 
 __all__ = ["BatchedController", "BatchedLqr", "BatchedMrac", "BatchedMrafc", "BatchedOutput", "atan2_each",
-           "batched_controller", "has_batched_twin", "matvec", "normalized_memberships", "reference_states", "vecmat"]
+           "batched_controller", "matvec", "normalized_memberships", "reference_states", "vecmat"]

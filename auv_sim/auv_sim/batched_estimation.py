@@ -1,0 +1,176 @@
+"""The estimator stage (estimator_stage.FeedbackEstimator: VehicleEkf, 12 states) for B runs at once:
+measurements z (B, 12) and applied thrusts (B, n) -> estimates (B, 12), each run's numbers those of
+its scalar stage bit for bit (tests/sweep compares whole runs).
+
+Built from the scalar stage (its config, R, gate, Jacobian's model terms, prior): the mean goes
+through BatchedPlant (the plant auv_sim runs, stepped for B vehicles), the Jacobian repeats
+VehicleJacobian's float expressions on (B,) arrays (numpy's sin and cos equal math's here), and
+every matrix product, solve and dot of the scalar filter is the same call stacked over the runs
+(numpy's matmul evaluates one BLAS call per run with the scalar's strides, np.linalg.solve one
+LAPACK gesv per run). A rejected measurement (non-finite or gated) leaves that run's x and P as
+predicted, counted per run as the scalar's GateCounts.
+
+Why a second form: the scalar filter's step is ~40 small numpy calls (~0.08 ms, issue 12's update
+p99 <= 0.2 ms); at B = 128 this stage costs about as much per step as 10 scalar steps.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .batched_plant import BatchedPlant
+from .estimation import VehicleJacobian, wrap_to_pi
+from .estimator_stage import FeedbackEstimator
+
+
+def _skew(a: np.ndarray) -> np.ndarray:
+    """(B, 3, 3) skew matrices of a (B, 3), as estimation._skew per run."""
+    s = np.zeros(a.shape[:1] + (3, 3))
+    s[:, 0, 1], s[:, 0, 2], s[:, 1, 0] = -a[:, 2], a[:, 1], a[:, 2]
+    s[:, 1, 2], s[:, 2, 0], s[:, 2, 1] = -a[:, 0], -a[:, 1], a[:, 0]
+    return s
+
+
+def batched_jacobian(jac: VehicleJacobian, x: np.ndarray) -> np.ndarray:
+    """VehicleJacobian(x_i) for each row of x (B, 12): (B, 12, 12)."""
+    b = len(x)
+    phi, th, psi, u, v, w, p, q, r = x[:, 3:12].T
+    sf, cf, st, ct, ss, cs = np.sin(phi), np.cos(phi), np.sin(th), np.cos(th), np.sin(psi), np.cos(psi)
+    a = np.zeros((b, 12, 12))
+    rot = np.empty((b, 3, 3))
+    rot[:, 0, 0], rot[:, 0, 1], rot[:, 0, 2] = cs * ct, cs * st * sf - ss * cf, ss * sf + cs * st * cf
+    rot[:, 1, 0], rot[:, 1, 1], rot[:, 1, 2] = ss * ct, ss * st * sf + cs * cf, ss * st * cf - cs * sf
+    rot[:, 2, 0], rot[:, 2, 1], rot[:, 2, 2] = -st, ct * sf, ct * cf
+    a[:, 0:3, 6:9] = rot
+    uvw = x[:, 6:9, None].copy()
+    xd, yd = (rot[:, 0:1] @ uvw)[:, 0, 0], (rot[:, 1:2] @ uvw)[:, 0, 0]
+    a[:, 0, 3] = (cs * st * cf + ss * sf) * v + (ss * cf - cs * st * sf) * w
+    a[:, 0, 4] = -cs * st * u + cs * ct * sf * v + cs * ct * cf * w
+    a[:, 0, 5] = -yd
+    a[:, 1, 3] = (ss * st * cf - cs * sf) * v - (ss * st * sf + cs * cf) * w
+    a[:, 1, 4] = -ss * st * u + ss * ct * sf * v + ss * ct * cf * w
+    a[:, 1, 5] = xd
+    a[:, 2, 3] = ct * cf * v - ct * sf * w
+    a[:, 2, 4] = -ct * u - st * sf * v - st * cf * w
+    qr, qr_phi, tt = sf * q + cf * r, cf * q - sf * r, st / ct
+    a[:, 3, 3], a[:, 3, 4], a[:, 3, 9], a[:, 3, 10], a[:, 3, 11] = qr_phi * tt, qr / ct**2, 1.0, sf * tt, cf * tt
+    a[:, 4, 3], a[:, 4, 10], a[:, 4, 11] = -qr, cf, -sf
+    a[:, 5, 3], a[:, 5, 4], a[:, 5, 10], a[:, 5, 11] = qr_phi / ct, qr * st / ct**2, sf / ct, cf / ct
+    nu = x[:, 6:12].copy()
+    M = jac.M
+    h = (M @ nu[:, :, None])[:, :, 0]
+    s_om, s_v, s_h1, s_h2 = _skew(nu[:, 3:]), _skew(nu[:, :3]), _skew(h[:, :3]), _skew(h[:, 3:])
+    d_cnu = np.empty((b, 6, 6))
+    d_cnu[:, :3] = s_om @ M[:3]
+    d_cnu[:, :3, 3:] -= s_h1
+    d_cnu[:, 3:] = s_v @ M[:3] + s_om @ M[3:]
+    d_cnu[:, 3:, :3] -= s_h1
+    d_cnu[:, 3:, 3:] -= s_h2
+    d_dnu = jac.D_linear + 2.0 * jac.Q_damping * np.abs(nu)[:, None, :]
+    neg_m_inv = -jac.M_inv
+    a[:, 6:, 6:] = neg_m_inv @ (d_cnu + d_dnu)
+    wb, (gx, gy, gz) = jac.wb, jac.g_moment
+    dg = np.empty((b, 6, 2))
+    for col, (k0, k1, k2) in enumerate(((0.0, ct * cf, -ct * sf), (-ct, -st * sf, -st * cf))):
+        for row, value in enumerate((-wb * k0, -wb * k1, -wb * k2, gz * k1 - gy * k2, gx * k2 - gz * k0,
+                                     gy * k0 - gx * k1)):
+            dg[:, row, col] = value
+    a[:, 6:, 3:5] = neg_m_inv @ dg
+    return a
+
+
+class BatchedFeedbackEstimator:
+    """FeedbackEstimator for B runs: ``estimate(z, thrusts)`` per sample; ``pose_counts`` (3, B) holds
+    each run's accepted, non-finite and gated pose samples."""
+
+    def __init__(self, stage: FeedbackEstimator, b: int) -> None:
+        ekf = stage.ekf
+        if ekf.n != 12:
+            raise ValueError("the batched estimator has no external-wrench states (wrench_walk_std = 0 only)")
+        self.ekf, self.b, self.dt = ekf, b, stage.dt
+        self.plant = BatchedPlant(ekf.plant.vehicle, ekf.config.integrator)
+        self.x0 = np.tile(stage.x0, (b, 1))
+        self._r_pose = stage._r_pose
+
+    def reset(self) -> None:
+        self.x = self.x0.copy()
+        self.P = np.tile(self.ekf._initial_covariance(None), (self.b, 1, 1))
+        self.pose_counts = np.zeros((3, self.b), dtype=np.int64)
+        self.velocity_counts = np.zeros((3, self.b), dtype=np.int64)
+        self.started = False
+
+    def _predict(self, thrusts: np.ndarray) -> None:
+        ekf, dt, n = self.ekf, self.dt, 12
+        a = batched_jacobian(ekf.jacobian, self.x)
+        self.x = self.plant.step(self.x, thrusts, dt)
+        f = a * dt
+        if ekf._rk4:
+            f += 0.5 * (f @ f)
+        f.reshape(-1, n * n)[:, ::n + 1] += 1.0
+        g = np.zeros((len(a), n, 6))
+        g[:, :6] = (0.5 * dt * dt) * a[:, :6, 6:12]
+        g[:, 6:12] = ekf._eye6 * dt
+        p = f @ self.P @ f.transpose(0, 2, 1) + (g * (ekf._accel_var / dt)) @ g.transpose(0, 2, 1)
+        p.reshape(-1, n * n)[:, ::n + 1] += ekf._walk_var * dt
+        self.P = 0.5 * (p + p.transpose(0, 2, 1))
+
+    def _update(self, z: np.ndarray, rows: slice, r: np.ndarray, counts: np.ndarray, wrap: bool,
+                counted: np.ndarray) -> None:
+        """VehicleEkf._update per run; rows whose measurement is rejected keep x, P."""
+        n, b = 12, len(z)
+        finite = np.isfinite(z.sum(axis=1))
+        y = z - self.x[:, rows]
+        if wrap:
+            y[:, 3:6] = wrap_to_pi(y[:, 3:6])
+        ph = self.P[:, :, rows]
+        rhs = np.empty((b, 6, n + 1))
+        rhs[:, :, :n] = ph.transpose(0, 2, 1)
+        rhs[:, :, n] = y
+        sol = np.linalg.solve(ph[:, rows] + r, rhs)
+        d2 = (y[:, None, :] @ sol[:, :, n:])[:, 0, 0]
+        ok = finite & (d2 <= self.ekf.gate)
+        counts += np.stack((ok, ~finite, finite & ~ok)) & counted
+        if not ok.any():
+            return
+        k = sol[:, :, :n].transpose(0, 2, 1)
+        x = self.x + (k @ y[:, :, None])[:, :, 0]
+        ikh = np.tile(self.ekf._eye_n, (b, 1, 1))
+        ikh[:, :, rows] -= k
+        p = ikh @ self.P @ ikh.transpose(0, 2, 1) + (k @ r) @ k.transpose(0, 2, 1)
+        self.x = np.where(ok[:, None], x, self.x)
+        self.P = np.where(ok[:, None, None], 0.5 * (p + p.transpose(0, 2, 1)), self.P)
+
+    def _likelier_triples(self, z: np.ndarray) -> np.ndarray:
+        """FeedbackEstimator._likelier_triple per run."""
+        b = len(z)
+        y = np.empty((b, 6, 2))
+        y[:, :, 0] = z[:, :6] - self.x[:, :6]
+        y[:, :, 1] = y[:, :, 0]
+        other = np.stack((z[:, 3] + math.pi, math.pi - z[:, 4], z[:, 5] + math.pi), axis=1)
+        y[:, 3:6, 1] = other - self.x[:, 3:6]
+        y[:, 3:6] = wrap_to_pi(y[:, 3:6])
+        d = np.linalg.solve(self.P[:, :6, :6] + self._r_pose, y)
+        d2 = [(y[:, None, :, c] @ d[:, :, c:c + 1])[:, 0, 0] for c in (0, 1)]
+        pick = (d2[1] < d2[0]).astype(np.intp)
+        out = np.array(z, dtype=np.float64)
+        out[:, 3:6] = self.x[:, 3:6] + y[np.arange(b), 3:6, pick]
+        return out
+
+    def estimate(self, z: np.ndarray, thrusts: np.ndarray | None, counted: np.ndarray) -> np.ndarray:
+        """The estimates (B, 12) from the measurements z (B, 12) and the thrusts applied since the last
+        sample (ignored for sample 0), as FeedbackEstimator.estimate per run; the gate counts of the
+        runs marked in ``counted`` (B,) (those still running) advance."""
+        ekf = self.ekf
+        if self.started:
+            self._predict(thrusts)
+        self.started = True
+        zz = self._likelier_triples(z)
+        self._update(zz[:, :6], slice(0, 6), ekf._r_pose, self.pose_counts, wrap=True, counted=counted)
+        if ekf.config.fuse_velocity:
+            self._update(zz[:, 6:], slice(6, 12), ekf._r_twist, self.velocity_counts, wrap=False,
+                         counted=counted)
+        return self.x.copy()
+
+
+__all__ = ["BatchedFeedbackEstimator", "batched_jacobian"]
