@@ -76,13 +76,14 @@ def _compare(scenario: Any, controller: str, seeds: list[int]) -> dict[str, Any]
     """Batched logs of ``seeds`` vs the scalar simulate of each seed's scenario; returns facts."""
     run, parts = run_batched_loop(scenario, controller, seeds, keep_logs=True)
     assert run.logs is not None
-    facts = {"exact": True, "max_diff": 0.0, "stops": []}
+    facts: dict[str, Any] = {"exact": True, "max_diff": 0.0, "stops": [], "metrics": []}
     for i, s in enumerate(seeds):
         sc = with_seed(scenario, s)
         res, p = simulate(sc, controller)
         got = run.logs.result(i, sc.noise.mode)
         # The metrics accumulated during the batched run are run_metrics' of the scalar run, exactly.
-        assert seed_metrics(sc, controller, parts, run, i) == seed_run_metrics(sc, controller, res, p)
+        facts["metrics"].append(seed_metrics(sc, controller, parts, run, i))
+        assert facts["metrics"][-1] == seed_run_metrics(sc, controller, res, p)
         assert len(got.t) == len(res.t), (controller, s)
         assert got.diverged_at == res.diverged_at
         facts["stops"].append(res.diverged_at)
@@ -110,7 +111,7 @@ def _authors_laws(sc: Any) -> Any:
 @pytest.mark.parametrize("scenario,profile", [("paper_noise", "paper"), ("paper_noise_authors", "default")])
 def test_batched_runs_equal_scalar_runs_per_seed(controller: str, scenario: str, profile: str) -> None:
     # The default profile's numerics (RK4, LMI gains, guidance heading, feed-forward) with the
-    # authors' laws: the profile's own tracking laws have no batched twin (next test).
+    # authors' laws (the profile's own tracking laws: below).
     sc = _authors_laws(resolve_scenario(scenario, profile, Overrides(duration=2.0, controller=controller)))
     facts = _compare(sc, controller, [0, 3, 11])
     assert facts["exact"], facts  # the per-run arithmetic is the scalar code's: bit for bit
@@ -125,18 +126,56 @@ def test_batched_runs_equal_scalar_runs_on_an_eight_thruster_vehicle(controller:
     assert _compare(sc, controller, [0, 2])["exact"]
 
 
+def _unequal_limits(sc: Any, factors: tuple[float, ...]) -> Any:
+    """``sc`` on its vehicle with thruster i's limit scaled by factors[i]."""
+    th = tuple(dataclasses.replace(t, limit=t.limit * f) for t, f in zip(sc.vehicle.thrusters, factors))
+    return dataclasses.replace(sc, vehicle=dataclasses.replace(sc.vehicle, thrusters=th))
+
+
 @pytest.mark.parametrize("controller", ["lqr", "mrac", "mrafc"])
-def test_tracking_laws_run_seed_by_seed_with_the_scalar_numbers(controller: str) -> None:
-    sc = resolve_scenario("paper_noise", "default", Overrides(duration=1.0, controller=controller))
-    assert sc.controller.config_of(controller).design == "tracking"
-    with pytest.raises(TypeError, match="no batched version"):
-        run_batched_loop(sc, controller, [0, 1])
-    got = batched_metrics(sc, controller, [0, 4])
-    for s, m in zip([0, 4], got):
-        seed_sc = with_seed(sc, s)
-        res, parts = simulate(seed_sc, controller)
-        assert m == seed_run_metrics(seed_sc, controller, res, parts)
-    assert got[0]["rms"] != got[1]["rms"]  # the seeds' noise draws differ: two runs, not one copied
+@pytest.mark.parametrize("scenario", ["paper_noise", "paper_noise_1p0"])
+def test_tracking_laws_behind_the_estimator_equal_scalar_runs_per_seed(controller: str, scenario: str) -> None:
+    # The default profile as it is: design tracking, the EKF between the noise and the law (at k = 1.0
+    # samples are gated and the attitude triple flips); saturated at the start, free after ~4 s.
+    sc = resolve_scenario(scenario, "default", Overrides(duration=6.0, controller=controller))
+    assert sc.controller.config_of(controller).design == "tracking" and sc.estimator.enabled
+    facts = _compare(sc, controller, [0, 3, 5])
+    assert facts["exact"], facts
+    gated = [m["estimator"]["pose_gated"] for m in facts["metrics"]]
+    assert (max(gated) > 0) == (scenario == "paper_noise_1p0"), gated
+    assert facts["metrics"][0]["rms"] != facts["metrics"][1]["rms"]  # the seeds differ: runs, not copies
+
+
+@pytest.mark.parametrize("controller", ["lqr", "mrac", "mrafc"])
+@pytest.mark.parametrize("scenario", ["paper_noise", "rov_spiral"])
+def test_tracking_laws_on_unequal_saturating_thrusters_with_adaptation_acting(
+        controller: str, scenario: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    # Unequal limits: the allocator clips (paper AUV, square T) or redistributes (8 thrusters). A small
+    # adaptive share puts MRAC's Theta on its projection rim (clip_columns acts); MRAFC adapts 1e4 x
+    # faster and its exact ||L_j - I|| check runs at every step instead of from the bound 0.5 on.
+    import auv_control.tracking.batched as tb
+    from auv_control.tracking.design import RobustAdaptation
+
+    from auv_control.tracking.mrac import clip_columns
+
+    clips, saturated = [], []
+    monkeypatch.setattr(tb, "clip_columns", lambda *a: clips.append(1) or clip_columns(*a))
+    allocate = tb.BatchedTracking.allocate
+    monkeypatch.setattr(tb.BatchedTracking, "allocate",
+                        lambda self, tau: (lambda out: saturated.append(out[1].copy()) or out)(allocate(self, tau)))
+    monkeypatch.setattr(tb.BatchedTrackingMrafc, "EXACT_CHECK_FROM", 0.0)
+    sc = resolve_scenario(scenario, "default", Overrides(duration=10.0, controller=controller))
+    sc = _unequal_limits(sc, (1.0, 1.4, 1.1, 1.7, 1.2, 1.15) if scenario == "paper_noise" else
+                         (0.5, 0.15, 0.3, 0.2, 0.5, 0.12, 0.3, 0.2))  # BlueROV2 Heavy: 40 N each
+    if controller == "mrac":
+        sc = dataclasses.replace(sc, controller=sc.controller.with_options(
+            "mrac", adaptation=RobustAdaptation(rate=50.0, adaptive_share=0.01)))
+    if controller == "mrafc":
+        sc = dataclasses.replace(sc, controller=sc.controller.with_options("mrafc", adaptation_gain=1e4))
+    facts = _compare(sc, controller, [0, 3])
+    assert facts["exact"], facts
+    assert 0.0 < np.mean(saturated) < 0.5  # a limit binds at some steps (thrusters at it or redistributed)
+    assert (len(clips) > 0) == (controller == "mrac")
 
 
 def test_gaussian_noise_with_dropouts_and_held_thrusts(scenario_variant: Callable[..., Path]) -> None:

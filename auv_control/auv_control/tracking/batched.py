@@ -81,13 +81,20 @@ class BatchedTracking:
         self._reset_law(b)
 
     def allocate(self, tau_c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(f, saturated) per run: WrenchAllocator's f = T^+ tau, its own call where a limit binds."""
+        """(f, saturated) per run: WrenchAllocator's f = T^+ tau; where a limit binds its clip or scale
+        step (a square T has no redistribution), else its own call per run."""
         a = self.allocator
         f = matvec(a.T_pinv, tau_c)
         peak = np.max(np.abs(f) / a.limits, axis=1)
         saturated = peak > 1.0
-        for i in np.flatnonzero(saturated & np.isfinite(peak)):
-            f[i] = a(tau_c[i])
+        rows = np.flatnonzero(saturated & np.isfinite(peak))
+        if a.redistribute:
+            for i in rows:
+                f[i] = a(tau_c[i])
+        elif a.scale_unreachable:
+            f[rows] = f[rows] * (1.0 / peak[rows])[:, None]
+        else:
+            f[rows] = np.minimum(np.maximum(f[rows], -a.limits), a.limits)
         return f, saturated
 
     def update(self, t: float, x_meas: np.ndarray, eta_ref: np.ndarray, nu_ref: np.ndarray,
@@ -143,6 +150,10 @@ class BatchedTrackingMrac(BatchedTracking):
 
     name = "mrac"
 
+    def __init__(self, law: Any) -> None:
+        super().__init__(law)
+        self.bound_sq = np.array(law._bound_sq)
+
     def _reset_law(self, b: int) -> None:
         self.Theta = np.zeros((b, 19, 6))
         self.column_sq = np.zeros((b, 6))
@@ -163,7 +174,7 @@ class BatchedTrackingMrac(BatchedTracking):
         if decay is not None:
             theta -= self.Theta * (h * decay)[:, None, :]
         sq = vecmat(np.broadcast_to(law._ones, (len(theta), 19)), theta * theta)
-        peak = np.max(sq / law._bound_sq, axis=1)
+        peak = np.max(sq / self.bound_sq, axis=1)
         for i in np.flatnonzero(peak > 1.0):
             theta[i] = clip_columns(theta[i], law.theta_bound)
             sq[i] = np.dot(law._ones, theta[i] * theta[i])
@@ -188,7 +199,7 @@ class BatchedTrackingMrac(BatchedTracking):
         step = None
         if a.rate > 0.0 and not saturated.all():
             ke = kz - products[:, :6]
-            eps, sq, b2 = a.projection_tolerance, self.column_sq, law._bound_sq
+            eps, sq, b2 = a.projection_tolerance, self.column_sq, self.bound_sq
             gdy = ke * theta_phi
             f = ((1.0 + eps) * sq - b2) / (eps * b2)
             outward = self.near_rim[:, None] & (f > 0.0) & (gdy > 0.0)
