@@ -10,10 +10,11 @@ with other work the wall times drift; the CPU-time ratio (the sweep's busiest wo
 own CPU time, vs the single run's CPU time) is printed next to the wall-time ratio, and a paired
 in-process estimate: the best of 3 alternating short runs of one ensemble (one worker's share) and of
 one scalar run, which filters out the other load.
-With ``--profile default`` the tracking laws run seed by seed (no batched twin), so the ratio is about
-seeds / cores; ``--scheduler local`` runs the sweep on a dask LocalCluster instead of the process pool.
+With ``--profile default`` the tracking laws and the EKF run as batched ensembles too
+(auv_control.tracking.batched, auv_sim.batched_estimation; ``--scenario paper_noise_authors``: seeded
+noise without the estimator); ``--scheduler local`` runs the sweep on a dask LocalCluster instead.
 Run: .venv/bin/python bench/bench_sweep.py [--seeds N] [--duration S] [--jobs N] [--profile paper|default]
-     [--scheduler processes|local|ADDRESS]
+     [--scheduler processes|local|ADDRESS] [--scenario NAME]
 """
 from __future__ import annotations
 
@@ -23,10 +24,8 @@ import tempfile
 import time
 from pathlib import Path
 
-import yaml
-
 from auv_eval.experiment.runner import run_controller, simulate
-from auv_eval.experiment.scenario import Overrides, load_scenario_source, resolve_scenario
+from auv_eval.experiment.scenario import Overrides, resolve_scenario
 from auv_eval.sweeps.definition import SweepSpec
 from auv_eval.sweeps.plan import MAX_BATCH
 from auv_eval.sweeps.runner import default_jobs, run_sweep
@@ -43,26 +42,22 @@ def main() -> None:
     parser.add_argument("--paired-duration", type=float, default=10.0, help="simulated s of the paired estimate")
     parser.add_argument("--profile", choices=("paper", "default"), default="paper")
     parser.add_argument("--scheduler", default="processes", help="processes, local (dask) or a dask address")
-    parser.add_argument("--no-estimator", action="store_true", help="default profile with the estimator off")
+    parser.add_argument("--scenario", default="paper_noise",
+                        help="e.g. paper_noise_authors: seeded noise the default profile runs without the estimator")
     args = parser.parse_args()
     jobs = args.jobs or default_jobs()
-    tmp = Path(tempfile.mkdtemp(prefix="bench_sweep_"))
-    scenario = "paper_noise"
-    if args.no_estimator:  # paper_noise with ``estimator: {enabled: false}``
-        data, _ = load_scenario_source(scenario)
-        scenario = str(tmp / "paper_noise.yaml")
-        Path(scenario).write_text(yaml.safe_dump({**data, "estimator": {"enabled": False}}))
-    sc = resolve_scenario(scenario, args.profile, Overrides(duration=args.duration, controller="mrafc"))
-    print(f"paper_noise / mrafc / {args.profile}, estimator {sc.estimator.enabled}, scheduler {args.scheduler}: "
+    sc = resolve_scenario(args.scenario, args.profile, Overrides(duration=args.duration, controller="mrafc"))
+    print(f"{args.scenario} / mrafc / {args.profile}, estimator {sc.estimator.enabled}, scheduler {args.scheduler}: "
           f"{sc.simulation.integrator}, dt {sc.simulation.dt} s, "
           f"{sc.simulation.duration:g} s simulated, {sc.simulation.n_steps + 1} samples; {jobs} job(s)")
+    tmp = Path(tempfile.mkdtemp(prefix="bench_sweep_"))
     try:
         t0, c0 = time.perf_counter(), time.process_time()
         run = run_controller(sc, "mrafc", tmp / "single", write_bag=False)
         one, one_cpu = time.perf_counter() - t0, time.process_time() - c0
         print(f"one run (auv-experiment run --no-bag path): {one:.2f} s wall ({one_cpu:.2f} s CPU), closed loop {run.sim_seconds:.2f} s, "
               f"rms x {run.metrics['rms']['x']:.4g} m")
-        spec = SweepSpec(scenario=scenario, profile=args.profile, controllers=("mrafc",), seeds=args.seeds,
+        spec = SweepSpec(scenario=args.scenario, profile=args.profile, controllers=("mrafc",), seeds=args.seeds,
                          duration=args.duration)
         t0, c0 = time.perf_counter(), time.process_time()
         outcome = run_sweep(spec, tmp / "sweep", jobs=jobs, progress=False, scheduler=args.scheduler)
@@ -84,16 +79,15 @@ def main() -> None:
               f"~{args.seeds / jobs:.0f} x)")
         print(f"CPU-time ratio (busiest worker + parent) / one run: {cpu_ratio:.2f} x "
               f"(process start-up and scheduling waits not included)")
-        if args.profile == "paper":  # the batched ensemble: the default profile's laws have none
-            paired(args.seeds, jobs, args.paired_duration)
+        paired(args.scenario, args.profile, args.seeds, jobs, args.paired_duration)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
 
 
-def paired(seeds: int, jobs: int, duration: float) -> None:
+def paired(scenario: str, profile: str, seeds: int, jobs: int, duration: float) -> None:
     """Best of 3 alternating in-process timings of one worker's ensemble and of one scalar run."""
     per_worker = min(MAX_BATCH, -(-seeds // jobs))
-    sc = resolve_scenario("paper_noise", "paper", Overrides(duration=duration, controller="mrafc"))
+    sc = resolve_scenario(scenario, profile, Overrides(duration=duration, controller="mrafc"))
     ens, one = [], []
     for _ in range(3):
         t0 = time.perf_counter()

@@ -1,4 +1,6 @@
-"""LQR, MRAC and MRAFC (auv_control) for B independent runs at once: x_meas (B, 12) -> thrusts (B, n_thrusters).
+"""The authors' LQR, MRAC and MRAFC (``design: paper``) for B independent runs at once: x_meas (B, 12) ->
+thrusts (B, n_thrusters), and the stacked products every batched law uses (the tracking laws':
+auv_control.tracking.batched; why a second form of each law: its docstring).
 
 Each class is built from the scalar controller of the same configuration (its gains, design models,
 options) and repeats the scalar ``_update`` step by step on stacked arrays: the 2-D products of the

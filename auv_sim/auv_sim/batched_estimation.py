@@ -10,8 +10,9 @@ every matrix product, solve and dot of the scalar filter is the same call stacke
 LAPACK gesv per run). A rejected measurement (non-finite or gated) leaves that run's x and P as
 predicted, counted per run as the scalar's GateCounts.
 
-Why a second form: the scalar filter's step is ~40 small numpy calls (~0.08 ms, issue 12's update
-p99 <= 0.2 ms); at B = 128 this stage costs about as much per step as 10 scalar steps.
+Why a second form: the scalar filter is ~40 small numpy calls a step (issue 12's update p99 <= 0.2
+ms), which a batch of one would make several times slower (auv_control.tracking.batched gives the
+measured whole-run numbers); at B = 128 the stacked calls cost about what 5 scalar steps cost.
 """
 from __future__ import annotations
 

@@ -10,12 +10,14 @@ allocator's saturated rows go through the scalar WrenchAllocator itself (rare, a
 redistribution has a run-dependent shape). MRAFC's integral action ``K_xi`` (6x6), where the scalar
 law has one, enters as tau_c = tau_ff - K_xi xi + sum_j mu_j G_j zeta.
 
-Why two forms (issue 13, measured on 2 shared cores, 125 s paper_noise runs): the scalar laws run on
-Python floats because one numpy call on a (1, n) array costs ~1 us and a step of this module makes
-~60 of them; a batch of one would make a full run 2-3x slower (see the report in docs/architecture.md),
-against issue 11's <= 1 s per run. The batch of 128 costs ~30 scalar steps per step, so a 256-seed
-sweep needs the batched form; the scalar needs its float form. The batched form holds only the
-step's arithmetic; the design (gains, rules, saturation strategy) is read from the scalar law.
+Why two forms (issue 13), measured in-process on 2 shared cores (CPU time, best of 3, paper_noise,
+10 s runs; bench-style ratios, the load moves the absolute numbers): run through this module and
+auv_sim.batched_estimation as a batch of one, a whole run costs 4.0-5.6x the scalar run with the
+estimator (LQR 2.65 vs 0.67 s, MRAC 1.90 vs 0.40 s, MRAFC 1.93 vs 0.34 s) and 7.6-8.4x without it;
+one law step 117-177 us against 13-61 us on Python floats (every (1, n) numpy call costs ~1 us and a
+batched step makes ~60). Issue 11 wants a full run <= 1 s per law, so the scalar laws keep their
+float form; a 256-seed sweep needs this form (128 runs per step at the cost of ~5 scalar steps with
+the estimator). The design lives in the scalar law only: this module holds the step's arithmetic.
 """
 from __future__ import annotations
 
