@@ -80,6 +80,8 @@ class BatchedTracking:
         self.saturated = np.zeros(b, dtype=bool)
         self.clock.reset()
         self.feedforward.reset()
+        self.z_m: np.ndarray | None = None  # the adaptive laws' error reference model
+        self._pending: tuple | None = None  # (z_m', what _adapt needs) of the last step
         self._reset_law(b)
 
     def allocate(self, tau_c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -107,7 +109,9 @@ class BatchedTracking:
             c = self.xi_limit
             xi = np.minimum(np.maximum(self.xi + h * self._pending_e1, -c), c)
             self.xi = np.where(self.saturated[:, None], self.xi, xi)  # frozen while saturated
-            self._integrate_law(h)
+            if self._pending is not None and self.z_m is not None:
+                self.z_m = self.z_m + h * self._pending[0]
+                self._adapt(h, *self._pending[1:])
         eta_r = np.tile(np.asarray(eta_ref, dtype=float), (b, 1))
         if self.options.heading == "authors":
             xy = x_meas[:, :2] if heading_xy is None else heading_xy
@@ -131,8 +135,8 @@ class BatchedTracking:
     def _reset_law(self, b: int) -> None:
         pass
 
-    def _integrate_law(self, h: float) -> None:
-        pass
+    def _adapt(self, h: float, *step: Any) -> None:
+        """Advance the adaptive gains over h with what ``_after_output`` stored."""
 
     def _after_output(self, saturated: np.ndarray) -> None:
         pass
@@ -160,18 +164,12 @@ class BatchedTrackingMrac(BatchedTracking):
         self.Theta = np.zeros((b, 19, 6))
         self.column_sq = np.zeros((b, 6))
         self.near_rim = np.zeros(b, dtype=bool)
-        self.z_m: np.ndarray | None = None
-        self._pending: tuple | None = None
 
-    def _integrate_law(self, h: float) -> None:
-        if self._pending is None or self.z_m is None:
+    def _adapt(self, h: float, *step: Any) -> None:
+        if step[0] is None:
             return
         law = self.law
-        zm_dot, step = self._pending
-        self.z_m = self.z_m + h * zm_dot
-        if step is None:
-            return
-        phi, rate_ke, decay, on = step
+        phi, rate_ke, decay, on = step[0]
         theta = self.Theta + phi[:, :, None] * (h * rate_ke)[:, None, :]
         if decay is not None:
             theta -= self.Theta * (h * decay)[:, None, :]
@@ -229,17 +227,12 @@ class BatchedTrackingMrafc(BatchedTracking):
         self.G = np.broadcast_to(law._G_star, (b,) + law._G_star.shape).copy()
         self.sgn = np.ones((b, law.n_rules))
         self.L_dev_bound = np.zeros((b, law.n_rules))  # sum of the rank-1 steps' |h w_j| ||v|| ||r||
-        self.z_m: np.ndarray | None = None
-        self._pending: tuple | None = None
 
-    def _integrate_law(self, h: float) -> None:
-        if self._pending is None or self.z_m is None:
-            return
-        law = self.law
-        zm_dot, w, G_dir, step_norm, on = self._pending
-        self.z_m = self.z_m + h * zm_dot
+    def _adapt(self, h: float, *step: Any) -> None:
+        w, G_dir, step_norm, on = step
         if w is None:
             return
+        law = self.law
         hw = h * w
         self.G += hw[:, :, None] * G_dir[:, None, :]
         self.L_dev_bound += np.abs(hw) * step_norm[:, None]
