@@ -29,7 +29,7 @@ def test_local_cluster_gives_the_pool_numbers(tmp_path: Path) -> None:
     from auv_eval.sweeps.runner import run_sweep
 
     # noise 0: one seed-independent scalar run per law; k = 0.15 with 3 jobs: ensembles of 2 seeds and a
-    # single-seed scalar task. Paper laws (batched) and a tracking law (seed by seed) in one sweep each.
+    # single-seed scalar task. Paper laws (batched) and a tracking law (single-seed scalar tasks) in one sweep each.
     specs = [SweepSpec(scenario="paper_noise", profile="paper", controllers=("lqr", "mrafc"), seeds=3,
                        noise_levels=(0.0, 0.15), duration=1.5),
              SweepSpec(scenario="paper_noise", profile="default", controllers=("mrac",), seeds=2, duration=1.0)]
