@@ -212,6 +212,25 @@ def test_mrafc_adaptive_law_one_step(vehicle: Vehicle) -> None:
     assert np.abs(0.01 * 50.0 * mu[2] * np.outer(v, zeta)).max() > 1e-6  # rule 3 (yaw 0) moved
 
 
+def test_mrafc_integral_removes_a_constant_wrench(vehicle: Vehicle) -> None:
+    """Holding a point against a constant external wrench d (inside the integral's share of the
+    envelope), adaptation off: the fixed-gain loop alone would leave S d (~ cm); the integral term
+    -K_xi xi takes the offset out (K_xi xi -> d, e_1 -> 0) on the nonlinear plant."""
+    cfg = MrafcConfig(design="tracking", gains="lmi", adaptation_gain=0.0, reference=GUIDANCE)
+    c = make_controller("mrafc", vehicle, cfg)
+    d = np.array([0.8, -0.6, 0.5, 0.0, 0.2, 0.1])
+    A, B = c.A[6:, 6:], c.B[6:]
+    offset = -np.linalg.solve(A - B @ c.K_star[0], B @ d)[:6]  # the K* loop's steady error
+    assert np.abs(offset[:3]).max() > 0.02
+    plant, x, dt = Plant(vehicle, "rk4"), np.zeros(12), 0.02
+    c.reset(x)
+    for k in range(6000):  # 120 s, ~16 integral times
+        x = plant.step(x, c.update(k * dt, x, np.zeros(6), np.zeros(6)).thrusts, dt, tau_ext=d)
+    assert not c.saturated
+    np.testing.assert_allclose(c.K_xi @ c.xi, d, atol=1e-3 * np.abs(d).max())
+    assert np.abs(x[:6]).max() < 1e-3 * np.abs(offset).max()
+
+
 @pytest.mark.parametrize("name", ["lqr", "mrac", "mrafc"])
 def test_unequal_thruster_limits_saturate_each_thruster_at_its_own(vehicle: Vehicle, name: str) -> None:
     limits = [1.75, 0.6, 1.2, 0.4, 1.75, 0.9]

@@ -1,7 +1,7 @@
 """The tracking laws' fast step (floats and few numpy calls, auv_control.tracking) against the matrix
 form of their equations, written here as the laws read in docs/controllers.md: Fossen's textbook
 matrices for the error and the feed-forward, np.clip for the integral, MRAC's smooth_projection and
-clip_columns per column, the MRAFC's per-rule sums of eq. 33-38.
+clip_columns per column, the MRAFC's integral term -K_xi xi and per-rule sums of eq. 33-38.
 
 Each law is driven in lockstep with its matrix form over random states and references (measured
 clock), including far references that saturate the thrusters, an 8-thruster vehicle (redistributed
@@ -78,13 +78,13 @@ class MatrixForm:
             self.z_m = z.copy() if self.z_m is None else self.z_m
             self.phi = np.append(z * c.regressor_scale, 1.0)
             return -c.K @ z - self.Theta.T @ self.phi
-        # MRAFC, eq. 34: sum_j mu_j [-K_j e + L_j r], r = -[kp I, kd I] z_m
+        # MRAFC, eq. 34 plus the integral: -K_xi xi + sum_j mu_j [-K_j e + L_j r], r = -[kp I, kd I] z_m
         e = z[6:]
         self.z_m = e.copy() if self.z_m is None else self.z_m
         self.mu = normalized_yaw_memberships(math.atan2(math.sin(x[5]), math.cos(x[5])))
         self.r = -np.hstack([c.config.kp * np.eye(6), c.config.kd * np.eye(6)]) @ self.z_m
         self.e = e
-        return sum(m * (G[:, :6] @ self.r - G[:, 6:] @ e) for m, G in zip(self.mu, self.G))
+        return -c.K_xi @ z[:6] + sum(m * (G[:, :6] @ self.r - G[:, 6:] @ e) for m, G in zip(self.mu, self.G))
 
     def after_output(self, z: np.ndarray) -> None:
         c = self.c

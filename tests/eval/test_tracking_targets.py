@@ -94,7 +94,10 @@ def test_mrafc_adaptation_acts_on_a_mismatched_plant() -> None:
     on, run_on = _mismatched_run("mrafc", {})
     off, run_off = _mismatched_run("mrafc", {"adaptation_gain": 0.0})
     moved = np.asarray(run_on.internals["K_dev_norm"]).max(axis=0)
-    assert moved.max() > 0.5, moved  # ||K_j - K*|| of the rules the vehicle headed through
+    # ||K_j - K*|| of the rules the vehicle headed through; the authors' P leaves it ~1e-8 (inert).
+    # Since the MRAFC has integral action the integral takes out the constant part of this mismatch
+    # and the gains move less (0.47 here, 2.2 before): > 0.1 still separates acting from inert.
+    assert moved.max() > 0.1, moved
     np.testing.assert_array_equal(np.asarray(run_off.internals["K_dev_norm"]), 0.0)
     assert np.sum([on["rms"][a] for a in POSITION]) < np.sum([off["rms"][a] for a in POSITION])
 

@@ -1,18 +1,32 @@
-"""Tracking MRAFC: eq. 33-38 of the paper on the body-frame error, with the model feed-forward.
+"""Tracking MRAFC: eq. 33-38 of the paper on the body-frame error, with the model feed-forward and
+integral action.
 
     reference model   z_m' = (A - B K* - B K_r) z_m,  r = -K_r z_m,  K_r = [kp I6, kd I6]   (eq. 33)
-    control           tau_c = tau_ff + sum_j mu_j [-K_j z + L_j r]                           (eq. 34)
+    control           tau_c = tau_ff - K_xi xi + sum_j mu_j [-K_j z + L_j r]                 (eq. 34 + integral)
     adaptive laws     K_j' =  g mu_j sgn(L_j) B^T P e z^T,  L_j' = -g mu_j sgn(L_j) B^T P e r^T   (eq. 37-38)
 with z = [e_1; e_2] (12,) the body-frame error, e = z - z_m, z_m = z at the first step, K_j(0) = K*,
-L_j(0) = I6, and A, B the 12-state error model (design.error_model without the integral).
+L_j(0) = I6, A, B the 12-state error model (design.error_model without the integral) and xi' = e_1
+the base class's integral (frozen while saturated, clamped by ``limit_integral(K_xi)``).
 
 K* and P come from our certified vehicle-parallel LMI (lmi_synthesis, gains: lmi); in body-frame
 error coordinates the four vertex models coincide, so every rule starts from the same K* and the
 yaw rules schedule the adaptation: rule j learns what the vehicle needs while heading near psi_j
 (memberships of the wrapped measured yaw). P is scaled to trace 12 (an LMI fixes P only up to
 scale; X >= I makes the synthesis' P = X^-1 small), and ``adaptation_gain`` g (1/s) sets the rate.
+
+Integral gain (``integral_gain``): K_xi = S^-1 / T_i, S = -E_1 (A - B K*)^-1 B the static compliance
+(constant wrench -> e_1) of the K* loop. Quasi-statically xi' = e_1 = S (d - K_xi xi) = (S^-1 d - xi) / T_i:
+the integral learns a constant wrench offset d (current, buoyancy, a weak thruster) with time constant
+T_i, and at any equilibrium e_1 = 0. T_i is the point of a 1-100 s log grid where the 18-state loop
+[xi; z] decays fastest (paper AUV 7.2 s, decay 0.148 1/s; BlueROV2 Heavy 8.3 s). The Bryson LQR's own
+integral block K[:, :6] with K* is unstable (eigenvalue +0.06 1/s on the paper AUV, +0.07 on the ROV):
+it was designed for the LQR's 4-8x stiffer pose gains. The adaptive laws keep the 12-state e: the
+integral removes what is constant, the adaptation what the 12-state model-following error still shows
+(docs/controllers.md has both measured).
 As in auv_control.mrafc, rule j's gains are one 6 x 18 block G_j = [L_j | K_j], so eq. 34 is
 (sum_j mu_j G_j) [r; -z] and eq. 37-38 are G_j' = g sgn_j mu_j (-B^T P e) [r; -z]^T.
+Speed: one product Y [z_m; z; xi] gives every Am_j z_m, r, -z, -K_xi xi and -B^T P e of a step
+(tests/control/test_tracking_fast.py checks the step against the matrix form of these equations).
 """
 from __future__ import annotations
 
@@ -37,6 +51,28 @@ def rule_weights(psi: float) -> list[float]:
     return [m[0] / s, m[1] / s, m[2] / s, m[3] / s]
 
 
+#: integral times (s) the MRAFC's integral design chooses from (log grid, 1-100 s)
+INTEGRAL_TIMES = np.logspace(0.0, 2.0, 101)
+
+
+def integral_gain(A: np.ndarray, B: np.ndarray, K: np.ndarray) -> tuple[np.ndarray, float, float]:
+    """(K_xi, T_i, decay): K_xi = S^-1 / T_i with S = -E_1 (A - B K)^-1 B the static compliance
+    (wrench -> e_1) of the 12-state loop, T_i on INTEGRAL_TIMES maximising the decay rate of the
+    18-state loop [xi; z]' = [[0, E_1], [-B K_xi, A - B K]] [xi; z] (module docstring)."""
+    A_cl = A - B @ K
+    S_inv = np.linalg.inv(-np.linalg.solve(A_cl, B)[:6])
+    n = A.shape[0]
+    loop = np.zeros((n + 6, n + 6))
+    loop[:6, 6:12] = np.eye(6)
+    loop[6:, 6:] = A_cl
+    decays = []
+    for T_i in INTEGRAL_TIMES:
+        loop[6:, :6] = -B @ S_inv / T_i
+        decays.append(-np.linalg.eigvals(loop).real.max())
+    best = int(np.argmax(decays))
+    return S_inv / INTEGRAL_TIMES[best], float(INTEGRAL_TIMES[best]), float(decays[best])
+
+
 class TrackingMrafc(RuleGains, TrackingController):
     """The ``design: tracking`` MRAFC (config: auv_control.mrafc.MrafcConfig)."""
 
@@ -57,6 +93,15 @@ class TrackingMrafc(RuleGains, TrackingController):
         P = np.asarray(self.gains.P, dtype=float)
         self.P = P * (12.0 / np.trace(P))
         self._neg_BtP = -(B.T @ self.P)
+        self.K_xi, self.integral_time, self.integral_decay = integral_gain(A, B, self.K_star.mean(axis=0))
+        self.limit_integral(self.K_xi)
+        # one product per step: y = Y [z_m; z; xi] = [Am_1 z_m; ..; Am_n z_m; r; -z; -K_xi xi; -B^T P (z - z_m)]
+        rows = self._W.shape[0]
+        self._Y = np.zeros((rows + 24, 30))
+        self._Y[:rows, :12] = self._W
+        self._Y[rows:rows + 12, 12:24] = -np.eye(12)
+        self._Y[rows + 12:rows + 18, 24:] = -self.K_xi
+        self._Y[rows + 18:, :12], self._Y[rows + 18:, 12:24] = -self._neg_BtP, self._neg_BtP
         # rank-one products as (k, 1) x (1, m) matrix products (half the cost of np.multiply.outer,
         # the same products): G_j' = w_j G_dir, G_dir = (-B^T P e) [r; -z]^T
         self._G_dir = np.empty((1, GAIN_WIDTH))
@@ -88,27 +133,25 @@ class TrackingMrafc(RuleGains, TrackingController):
                 self.sgn = definiteness_signs(self.L, np.array(self.sgn)).tolist()
 
     def _feedback(self, z: list[float], tau_ff: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-        e = np.array(z[6:])
         if self.z_m is None:
-            self.z_m = e.copy()
+            self.z_m = np.array(z[6:])
         weights = rule_weights(float(self.x_meas[5]))
         mu = np.array(weights)
-        y = np.empty(self._W.shape[0] + 12)  # [Am_1 z_m; ..; Am_n z_m; r; -z]
-        np.dot(self._W, self.z_m, out=y[:-12])
-        np.negative(e, out=y[-12:])
-        zeta = y[-18:]  # [r; -z]
-        tau_c = np.dot(np.dot(mu, self._G).reshape(6, 18), zeta)  # eq. 34
+        y = np.dot(self._Y, self.z_m.tolist() + z[6:] + z[:6])  # __init__: every product of the step
+        m = self._W.shape[0] - 6
+        tau_c = np.dot(np.dot(mu, self._G).reshape(6, 18), y[m:m + 18])  # eq. 34 on [r; -z]
+        tau_c += y[m + 18:m + 24]  # -K_xi xi
         tau_c += tau_ff
-        self._y, self._mu, self._weights, self._e = y, mu, weights, e
+        self._y, self._mu, self._weights = y, mu, weights
         return tau_c, {"x_m": self.z_m, "mu_plant": mu, "K_dev_norm": self._K_dev_norm,
                        "L_dev_norm": self._L_dev_norm}
 
     def _after_output(self, saturated: bool) -> None:
-        y, mu = self._y, self._mu
-        zm_dot = np.dot(mu, y[:-18].reshape(self.n_rules, 12))  # eq. 33
+        y, m = self._y, self._W.shape[0] - 6
+        zm_dot = np.dot(self._mu, y[:m].reshape(self.n_rules, 12))  # eq. 33
         w = None
         g = self.config.adaptation_gain
         if g > 0.0 and not saturated:  # eq. 37-38
-            np.dot(np.dot(self._neg_BtP, self._e - self.z_m)[:, None], y[None, -18:], out=self._G_dir_view)
+            np.dot(y[m + 24:, None], y[None, m:m + 18], out=self._G_dir_view)
             w = [g * s * m for s, m in zip(self.sgn, self._weights)]
         self._pending = (zm_dot, w)
