@@ -95,13 +95,19 @@ class TrackingMrafc(RuleGains, TrackingController):
         self._neg_BtP = -(B.T @ self.P)
         self.K_xi, self.integral_time, self.integral_decay = integral_gain(A, B, self.K_star.mean(axis=0))
         self.limit_integral(self.K_xi)
-        # one product per step: y = Y [z_m; z; xi] = [Am_1 z_m; ..; Am_n z_m; r; -z; -K_xi xi; -B^T P (z - z_m)]
-        rows = self._W.shape[0]
+        # one product per step: y = Y [z_m; z; xi] = [Am_1 z_m; ..; Am_n z_m; r; -z; -K_xi xi; -B^T P (z - z_m)],
+        # into a buffer whose parts are views made once (a view or reshape per step costs as much as a product)
+        rows, m = self._W.shape[0], self._W.shape[0] - 6
         self._Y = np.zeros((rows + 24, 30))
         self._Y[:rows, :12] = self._W
         self._Y[rows:rows + 12, 12:24] = -np.eye(12)
         self._Y[rows + 12:rows + 18, 24:] = -self.K_xi
         self._Y[rows + 18:, :12], self._Y[rows + 18:, 12:24] = -self._neg_BtP, self._neg_BtP
+        self._y = np.empty(rows + 24)
+        self._Am_zm, self._zeta, self._tau_xi = self._y[:m].reshape(n, 12), self._y[m:m + 18], self._y[m + 18:m + 24]
+        self._v_column, self._zeta_row = self._y[m + 24:, None], self._zeta[None, :]
+        self._G_mix = np.empty((6, 18))  # sum_j mu_j G_j
+        self._G_mix_flat = self._G_mix.reshape(GAIN_WIDTH)
         # rank-one products as (k, 1) x (1, m) matrix products (half the cost of np.multiply.outer,
         # the same products): G_j' = w_j G_dir, G_dir = (-B^T P e) [r; -z]^T
         self._G_dir = np.empty((1, GAIN_WIDTH))
@@ -137,21 +143,20 @@ class TrackingMrafc(RuleGains, TrackingController):
             self.z_m = np.array(z[6:])
         weights = rule_weights(float(self.x_meas[5]))
         mu = np.array(weights)
-        y = np.dot(self._Y, self.z_m.tolist() + z[6:] + z[:6])  # __init__: every product of the step
-        m = self._W.shape[0] - 6
-        tau_c = np.dot(np.dot(mu, self._G).reshape(6, 18), y[m:m + 18])  # eq. 34 on [r; -z]
-        tau_c += y[m + 18:m + 24]  # -K_xi xi
+        np.dot(self._Y, self.z_m.tolist() + z[6:] + z[:6], out=self._y)  # __init__: every product of the step
+        np.dot(mu, self._G, out=self._G_mix_flat)
+        tau_c = np.dot(self._G_mix, self._zeta)  # eq. 34 on [r; -z]
+        tau_c += self._tau_xi  # -K_xi xi
         tau_c += tau_ff
-        self._y, self._mu, self._weights = y, mu, weights
+        self._mu, self._weights = mu, weights
         return tau_c, {"x_m": self.z_m, "mu_plant": mu, "K_dev_norm": self._K_dev_norm,
                        "L_dev_norm": self._L_dev_norm}
 
     def _after_output(self, saturated: bool) -> None:
-        y, m = self._y, self._W.shape[0] - 6
-        zm_dot = np.dot(self._mu, y[:m].reshape(self.n_rules, 12))  # eq. 33
+        zm_dot = np.dot(self._mu, self._Am_zm)  # eq. 33
         w = None
         g = self.config.adaptation_gain
         if g > 0.0 and not saturated:  # eq. 37-38
-            np.dot(y[m + 24:, None], y[None, m:m + 18], out=self._G_dir_view)
+            np.dot(self._v_column, self._zeta_row, out=self._G_dir_view)
             w = [g * s * m for s, m in zip(self.sgn, self._weights)]
         self._pending = (zm_dot, w)
