@@ -93,6 +93,7 @@ class TrackingMrafc(RuleGains, TrackingController):
         P = np.asarray(self.gains.P, dtype=float)
         self.P = P * (12.0 / np.trace(P))
         self._neg_BtP = -(B.T @ self.P)
+        # K*: the rules' gains coincide here for the LMI gains (module docstring); their mean otherwise
         self.K_xi, self.integral_time, self.integral_decay = integral_gain(A, B, self.K_star.mean(axis=0))
         self.limit_integral(self.K_xi)
         # one product per step: y = Y [z_m; z; xi] = [Am_1 z_m; ..; Am_n z_m; r; -z; -K_xi xi; -B^T P (z - z_m)],
