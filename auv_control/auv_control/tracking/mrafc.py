@@ -25,10 +25,8 @@ integral removes what is constant, the adaptation what the 12-state model-follow
 (docs/controllers.md has both measured).
 As in auv_control.mrafc, rule j's gains are one 6 x 18 block G_j = [L_j | K_j], so eq. 34 is
 (sum_j mu_j G_j) [r; -z] and eq. 37-38 are G_j' = g sgn_j mu_j (-B^T P e) [r; -z]^T.
-Speed: one product Y [z_m; z; xi] gives every Am_j z_m, r, -z, -K_xi xi and -B^T P e of a step, and
-the gains' Euler step is one BLAS rank-one update in place (scipy's dger): the update measured 0.90x
-the one without the integral, in one process (tests/control/test_tracking_fast.py checks the step
-against the matrix form of these equations).
+Speed: one product Y [z_m; z; xi] gives every Am_j z_m, r, -z, -K_xi xi and -B^T P e of a step
+(tests/control/test_tracking_fast.py checks the step against the matrix form of these equations).
 """
 from __future__ import annotations
 
@@ -36,7 +34,6 @@ import math
 from typing import Any
 
 import numpy as np
-from scipy.linalg.blas import dger
 
 from auv_control.design_models import design_models
 from auv_control.gain_sources import resolve_gains
@@ -112,17 +109,16 @@ class TrackingMrafc(RuleGains, TrackingController):
         self._v_column, self._zeta_row = self._y[m + 24:, None], self._zeta[None, :]
         self._G_mix = np.empty((6, 18))  # sum_j mu_j G_j
         self._G_mix_flat = self._G_mix.reshape(GAIN_WIDTH)
-        # G_j' = w_j G_dir, G_dir = (-B^T P e) [r; -z]^T: the Euler step G += h w G_dir^T is one BLAS
-        # rank-one update in place (dger on the Fortran-ordered view G^T: half the cost of forming
-        # the outer product and adding it, the same products)
-        self._G_dir = np.empty(GAIN_WIDTH)
+        # rank-one products as (k, 1) x (1, m) matrix products (half the cost of np.multiply.outer,
+        # the same products): G_j' = w_j G_dir, G_dir = (-B^T P e) [r; -z]^T
+        self._G_dir = np.empty((1, GAIN_WIDTH))
         self._G_dir_view = self._G_dir.reshape(6, 18)
+        self._G_step = np.empty((n, GAIN_WIDTH))
         self._reset_law()
 
     def _reset_law(self) -> None:
         n = self.n_rules
         self._G = self._G_star.copy()
-        self._G_T = self._G.T
         self.sgn = [1.0] * n
         self._K_dev_norm = np.zeros(n)
         self._L_dev_norm = np.zeros(n)
@@ -135,7 +131,7 @@ class TrackingMrafc(RuleGains, TrackingController):
         zm_dot, w = self._pending
         self.z_m = self.z_m + h * zm_dot
         if w is not None:
-            dger(1.0, self._G_dir, [h * a for a in w], a=self._G_T, overwrite_a=1)
+            self._G += np.dot(np.array([[h * a] for a in w]), self._G_dir, out=self._G_step)
             dev = self._G - self._G_star
             sq = np.dot(dev * dev, self._norm_selector)  # (n, 2): ||L_j - I||^2, ||K_j - K*||^2
             norms = np.sqrt(sq)
