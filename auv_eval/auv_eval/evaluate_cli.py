@@ -162,10 +162,10 @@ def run(argv: Sequence[str] | None = None) -> int:
             bad.append(str(exc))
             _warn(f"skipped: {exc}", args.quiet)
             continue
-        for w in data.warnings:
+        for w in data.provenance.warnings:
             _warn(f"{name}: {w}", args.quiet)
-        if data.skipped and verbose:
-            for s in data.skipped:
+        if data.provenance.skipped and verbose:
+            for s in data.provenance.skipped:
                 print(f"{PROG}: {name}: skipped {s}", file=sys.stderr, flush=True)
         runs.append(data)
         entries.append(entry)

@@ -148,16 +148,22 @@ def compute_metrics(
     t: ArrayLike,
     x: ArrayLike,
     eta_ref: ArrayLike,
-    thrusts: ArrayLike,
-    limits: ArrayLike,
+    thrusts: ArrayLike | None,
+    limits: ArrayLike | None,
     position_threshold: float = DEFAULT_DIVERGENCE_THRESHOLD_M,
     guidance_eta_ref: ArrayLike | None = None,
+    *,
+    unwrapped_angles: ArrayLike | None = None,
+    with_iae: bool = False,
 ) -> dict[str, Any]:
-    """All metrics of one run as a JSON-ready dict.
+    """All metrics of one run as a JSON-ready dict: the runner's metrics.json and auv-evaluate's core.
 
-    t (n,) s, x (n, 12) true state, eta_ref (n, 6) the reference the controller tracked (with the
-    authors' heading this is the controller's own psi_ref), thrusts (n, m) saturated forces, limits
-    (m,). ``guidance_eta_ref`` (optional, the guidance's eta_ref as published) adds ``rms_guidance``.
+    t (n,) s, x (n, 12) true state (n, 6 without a twist), eta_ref (n, 6) the reference the controller
+    tracked (with the authors' heading this is the controller's own psi_ref), thrusts (n, m) saturated
+    forces and limits (m,) (None: ``saturation_fraction`` None). ``guidance_eta_ref`` (optional, the
+    guidance's eta_ref as published) adds ``rms_guidance``. ``rms_unwrapped`` is the raw angle
+    difference of x's angles, or of ``unwrapped_angles`` (n, 3) when given (a bag's quaternions lose
+    the turn count: np.unwrap of the read angles); ``with_iae`` adds ``iae`` (per axis).
     Keys: rms, rms_unwrapped, max_abs (per axis), saturation_fraction, diverged, divergence_time,
     divergence_reason, samples, duration.
     """
@@ -165,13 +171,21 @@ def compute_metrics(
     xs = np.asarray(x, dtype=np.float64)
     eta = xs[:, :6]
     err = tracking_error(eta, eta_ref)
-    return metrics_document(
-        rms(err), rms(tracking_error(eta, eta_ref, wrap_angles=False)), max_abs(err),
-        saturation_fraction(thrusts, limits), detect_divergence(tt, xs, eta_ref, position_threshold),
+    eta_c = eta
+    if unwrapped_angles is not None:
+        eta_c = eta.copy()
+        eta_c[:, 3:] = np.asarray(unwrapped_angles, dtype=np.float64)
+    out = metrics_document(
+        rms(err), rms(tracking_error(eta_c, eta_ref, wrap_angles=False)), max_abs(err),
+        None if thrusts is None or limits is None else saturation_fraction(thrusts, limits),
+        detect_divergence(tt, xs, eta_ref, position_threshold),
         position_threshold, tt, None if guidance_eta_ref is None else rms(tracking_error(eta, guidance_eta_ref)))
+    if with_iae:
+        out["iae"] = per_axis(iae(tt, err))
+    return out
 
 
-def metrics_document(rms_wrapped: ArrayLike, rms_unwrapped: ArrayLike, max_error: ArrayLike, saturation: float,
+def metrics_document(rms_wrapped: ArrayLike, rms_unwrapped: ArrayLike, max_error: ArrayLike, saturation: float | None,
                      div: Divergence, position_threshold: float, t: FloatArray,
                      rms_guidance: ArrayLike | None = None) -> dict[str, Any]:
     """compute_metrics' JSON dict from its numbers (also what sweeps.streaming_metrics accumulates)."""
@@ -179,20 +193,15 @@ def metrics_document(rms_wrapped: ArrayLike, rms_unwrapped: ArrayLike, max_error
         "rms": per_axis(rms_wrapped),
         "rms_unwrapped": per_axis(rms_unwrapped),
         "max_abs": per_axis(max_error),
-        "saturation_fraction": float(saturation),
-        **_divergence_fields(div, position_threshold),
+        "saturation_fraction": None if saturation is None else float(saturation),
+        "diverged": div.diverged, "divergence_time": div.time, "divergence_reason": div.reason,
+        "divergence_threshold_m": float(position_threshold),
         "samples": int(t.shape[0]),
         "duration": float(t[-1] - t[0]) if t.size else 0.0,
     }
     if rms_guidance is not None:
         out["rms_guidance"] = per_axis(rms_guidance)
     return out
-
-
-def _divergence_fields(div: Divergence, position_threshold: float) -> dict[str, Any]:
-    """The divergence keys of compute_metrics and tracking_metrics."""
-    return {"diverged": div.diverged, "divergence_time": div.time, "divergence_reason": div.reason,
-            "divergence_threshold_m": float(position_threshold)}
 
 
 def iae(t: ArrayLike, error: ArrayLike) -> FloatArray:
@@ -356,35 +365,6 @@ def step_responses(
     return out
 
 
-# ------------------------------------------------------------------------------ the whole run
-def tracking_metrics(
-    t: ArrayLike,
-    x: ArrayLike,
-    eta_ref: ArrayLike,
-    position_threshold: float = DEFAULT_DIVERGENCE_THRESHOLD_M,
-    unwrapped_angles: ArrayLike | None = None,
-) -> dict[str, Any]:
-    """The evaluator's tracking metrics: compute_metrics' rms, max_abs and divergence keys plus IAE.
-
-    rms / max_abs / iae: angles wrapped to (-pi, pi] (the paper did not wrap; we do, MODEL.md
-    section 4). ``rms_unwrapped`` needs the continuous angles (a bag's quaternions lose the turn
-    count): pass them as ``unwrapped_angles`` (n, 3), e.g. np.unwrap of the read angles.
-    """
-    tt = np.asarray(t, dtype=np.float64)
-    xs = np.asarray(x, dtype=np.float64)
-    err = tracking_error(xs[:, :6], eta_ref)
-    out: dict[str, Any] = {
-        "rms": per_axis(rms(err)),
-        "max_abs": per_axis(max_abs(err)),
-        "iae": per_axis(iae(tt, err)),
-    }
-    if unwrapped_angles is not None:
-        eta_c = xs[:, :6].copy()
-        eta_c[:, 3:] = np.asarray(unwrapped_angles, dtype=np.float64)
-        out["rms_unwrapped"] = per_axis(rms(tracking_error(eta_c, eta_ref, wrap_angles=False)))
-    return {**out, **_divergence_fields(detect_divergence(tt, xs, eta_ref, position_threshold), position_threshold)}
-
-
 def write_metrics_json(path: str | os.PathLike[str], metrics: Mapping[str, Any]) -> Path:
     """Write ``metrics`` as indented JSON (strict: no NaN); returns the path."""
     p = Path(path)
@@ -403,5 +383,5 @@ __all__ = [
     "Divergence", "MIN_STEP_HEIGHT", "compute_metrics", "detect_divergence", "iae",
     "is_piecewise_constant", "max_abs", "metrics_document", "per_axis", "read_metrics_json", "rms", "saturated_samples",
     "saturation_fraction", "step_responses", "step_starts", "thrust_metrics", "total_variation_rate",
-    "tracking_error", "tracking_metrics", "wrap_to_pi", "write_metrics_json",
+    "tracking_error", "wrap_to_pi", "write_metrics_json",
 ]

@@ -176,7 +176,7 @@ def _prefix_rms(run: Path, n: int) -> dict[str, float]:
     from auv_eval.metrics import AXES, rms, tracking_error
 
     data = load_run(describe_run(run / "bag"))
-    return dict(zip(AXES, rms(tracking_error(data.x[:n, :6], data.eta_ref[:n])).tolist()))
+    return dict(zip(AXES, rms(tracking_error(data.x_true[:n, :6], data.tracked[:n])).tolist()))
 
 
 def test_metadata_yaml_missing_reads_the_mcap_directly(mrafc_run: Path, tmp_path: Path,

@@ -8,13 +8,13 @@ import numpy as np
 import pytest
 
 from auv_eval.metrics import (
+    compute_metrics,
     iae,
     is_piecewise_constant,
     step_responses,
     step_starts,
     thrust_metrics,
     total_variation_rate,
-    tracking_metrics,
 )
 from auv_eval.evaluation.stamp_alignment import align, take
 
@@ -131,11 +131,11 @@ def test_piecewise_constant_reference_is_regulation() -> None:
     assert not is_piecewise_constant(_eta_with(0, 0.1 * t))  # a ramp (a spiral's depth) changes every sample
 
 
-def test_tracking_metrics_report_divergence_time_of_a_non_finite_state() -> None:
+def test_metrics_report_divergence_time_of_a_non_finite_state() -> None:
     t = np.arange(10) * 0.1
     x = np.zeros((10, 12))
     x[7:, 0] = np.nan
-    m = tracking_metrics(t, x, np.zeros((10, 6)))
+    m = compute_metrics(t, x, np.zeros((10, 6)), None, None, with_iae=True)
     assert m["diverged"] is True and m["divergence_time"] == pytest.approx(0.7)
     assert m["iae"]["x"] is None  # not finite: reported as missing, never as a number
 

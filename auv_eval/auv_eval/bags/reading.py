@@ -3,7 +3,7 @@ messages, or a run bag as a RunRecord (no ROS needed).
 
 Samples are ordered and keyed by ``header.stamp`` (simulated time, integer ns), never by receive
 time; header-less topics (thrust arrays) by their bag timestamp. Angles come back wrapped to
-(-pi, pi] (a quaternion carries no turn count); ``continuous_angles`` restores continuity.
+(-pi, pi] (a quaternion carries no turn count); ``run_record.continuous_angles`` restores continuity.
 """
 from __future__ import annotations
 
@@ -37,11 +37,6 @@ def read_decoded(path: str | os.PathLike[str], topics: Iterable[str] | None = No
     ts = jazzy_typestore()
     return {topic: [(int(t), ts.deserialize_cdr(bytes(d), raw.msgtype)) for t, d in zip(raw.timestamps, raw.datas)]
             for topic, raw in read_raw_messages(path, topics).items()}
-
-
-def continuous_angles(angles: NDArray[np.float64]) -> NDArray[np.float64]:
-    """np.unwrap along the samples (axis 0): undo the (-pi, pi] wrap of angles read from quaternions."""
-    return np.unwrap(np.asarray(angles, dtype=np.float64), axis=0)
 
 
 #: Topic keys read_run_record needs (the others, e.g. /clock and the per-thruster Float64s, are not read).
@@ -160,5 +155,5 @@ def run_record_of(bag: OpenedBag, prefix: str = DEFAULT_NAMESPACE) -> RunRecord:
     )
 
 
-__all__ = ["RUN_TOPIC_KEYS", "StampMismatch", "continuous_angles", "read_decoded", "read_raw_messages",
+__all__ = ["RUN_TOPIC_KEYS", "StampMismatch", "read_decoded", "read_raw_messages",
            "read_run_record", "run_record_of"]

@@ -21,8 +21,8 @@ from auv_msgs_py.topics import DEFAULT_NAMESPACE, TOPICS
 from ..metrics import DEFAULT_DIVERGENCE_THRESHOLD_M, compute_metrics
 from ..experiment.scenario import Scenario
 from .opening import open_bag
-from .reading import StampMismatch, continuous_angles, read_raw_messages, read_run_record, run_record_of
-from .run_record import INTERNAL_TOPIC_KEYS, LabelledSeries, RunRecord
+from .reading import StampMismatch, read_raw_messages, read_run_record, run_record_of
+from .run_record import INTERNAL_TOPIC_KEYS, LabelledSeries, RunRecord, continuous_angles
 from .salvage import readable_bag
 from .samples import sample_topic
 from .writer import write_bag

@@ -1,14 +1,20 @@
-"""One run as arrays over its samples: the runner's bag content and what reading a run bag gives back."""
+"""The one run object: a run as arrays over its samples (runner, run bags, auv-evaluate)."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Mapping
+from functools import cached_property
+from typing import Any, Mapping
 
 import numpy as np
 from numpy.typing import NDArray
 
 from auv_control.nodes.internal_topics import INTERNAL_TOPIC_KEYS, internal_vectors
 from auv_msgs_py.vector_layouts import THRUSTER_NAMES
+
+
+def continuous_angles(angles: NDArray[np.float64]) -> NDArray[np.float64]:
+    """np.unwrap along the samples (axis 0): undo the (-pi, pi] wrap of angles read from quaternions."""
+    return np.unwrap(np.asarray(angles, dtype=np.float64), axis=0)
 
 
 @dataclass(frozen=True)
@@ -22,22 +28,27 @@ class LabelledSeries:
 
 @dataclass(frozen=True)
 class RunRecord:
-    """Everything a run bag holds, as plain arrays over samples k = 0 .. N (first axis): what the runner
-    writes (writer.write_run_bag) and what reading a bag gives back (reading.read_run_record).
+    """One run as plain arrays over samples k = 0 .. N (first axis), NED/FRD: what the runner writes
+    (writer.write_run_bag), what reading a run bag gives back (reading.read_run_record) and what
+    auv-evaluate reads from any bag (evaluation.run_loading.load_run, which fills ``provenance``).
 
-    x_meas is the measured odometry (what the noise injector publishes); tau_c the demanded wrench,
-    thrusts the saturated forces, tau_ext the disturbance wrench. ``internals`` maps a topic key
-    (reference_model_state, membership_degrees, adaptive_gain_norms) to its labelled series.
+    x_true is the vehicle state (for a bag without the true odometry: the state topic the evaluator
+    chose; twist NaN when it carries none), x_meas the measured odometry (what the noise injector
+    publishes), eta_ref the guidance reference, eta_tracked the reference the controller tracked
+    (authors' heading rule; None: eta_ref), tau_c the demanded wrench, thrusts the saturated forces,
+    tau_ext the disturbance wrench. The optional arrays are None where a bag lacks their topic (the
+    runner and read_run_record always give them). ``internals`` maps a topic key (reference_model_state,
+    membership_degrees, adaptive_gain_norms) to its labelled series. Times: t = (t_ns - t0_ns) s.
     """
 
     t_ns: NDArray[np.int64]
     x_true: NDArray[np.float64]
-    x_meas: NDArray[np.float64]
     eta_ref: NDArray[np.float64]
-    nu_ref: NDArray[np.float64]
-    tau_c: NDArray[np.float64]
-    thrusts: NDArray[np.float64]
-    tau_ext: NDArray[np.float64]
+    x_meas: NDArray[np.float64] | None = None
+    nu_ref: NDArray[np.float64] | None = None
+    tau_c: NDArray[np.float64] | None = None
+    thrusts: NDArray[np.float64] | None = None
+    tau_ext: NDArray[np.float64] | None = None
     path_eta: NDArray[np.float64] | None = None  # the reference path (None: a bag without one)
     path_t_ns: NDArray[np.int64] | None = None
     controller: str = ""
@@ -51,15 +62,20 @@ class RunRecord:
     #: NED/FRD; None: no estimator ran (no odom_filtered topic)
     x_filtered: NDArray[np.float64] | None = None
     filtered_covariance: NDArray[np.float64] | None = None
+    t0_ns: int = 0
+    eta_tracked: NDArray[np.float64] | None = None
+    thrust_limits: NDArray[np.float64] | None = None  # (m,) N; None: unknown
+    #: where the arrays came from when auv-evaluate read them (evaluation.run_loading.Provenance)
+    provenance: Any = None
 
     def __post_init__(self) -> None:
         n = self.t_ns.shape[0]
         for name, cols in (("x_true", 12), ("x_meas", 12), ("eta_ref", 6), ("nu_ref", 6), ("tau_c", 6),
-                           ("tau_ext", 6)):
+                           ("tau_ext", 6), ("eta_tracked", 6)):
             a = getattr(self, name)
-            if a.shape != (n, cols):
+            if a is not None and a.shape != (n, cols):
                 raise ValueError(f"RunRecord.{name} must be ({n}, {cols}), got {a.shape}")
-        if self.thrusts.shape != (n, len(self.thruster_names)):
+        if self.thrusts is not None and self.thrusts.shape != (n, len(self.thruster_names)):
             raise ValueError(f"RunRecord.thrusts must be ({n}, {len(self.thruster_names)}), got {self.thrusts.shape}")
         if self.x_filtered is not None and (self.x_filtered.shape != (n, 12) or self.filtered_covariance is None
                                             or self.filtered_covariance.shape != (n, 2, 6, 6)):
@@ -76,14 +92,24 @@ class RunRecord:
 
     @property
     def t(self) -> NDArray[np.float64]:
-        """Sample times (s)."""
-        return self.t_ns * 1e-9
+        """Sample times (s) since t0_ns."""
+        return (self.t_ns - self.t0_ns) * 1e-9
+
+    @property
+    def tracked(self) -> NDArray[np.float64]:
+        """The reference the errors are taken against: eta_tracked, else eta_ref."""
+        return self.eta_ref if self.eta_tracked is None else self.eta_tracked
+
+    @cached_property
+    def unwrapped_angles(self) -> NDArray[np.float64] | None:
+        """(n, 3) the angles of x_true made continuous (np.unwrap), None if they are not finite everywhere."""
+        angles = self.x_true[:, 3:6]
+        return continuous_angles(angles) if np.all(np.isfinite(angles)) else None
 
     def internal_column(self, key: str, label: str) -> NDArray[np.float64]:
         """Column ``label`` of the internal topic ``key`` (e.g. reference_model_state, 'x_m.x')."""
         series = self.internals[key]
         return series.values[:, series.labels.index(label)]
-
 
 
 def controller_internal_series(controller: str, internals: Mapping[str, np.ndarray]) -> dict[str, LabelledSeries]:
@@ -93,4 +119,4 @@ def controller_internal_series(controller: str, internals: Mapping[str, np.ndarr
             for key, (labels, values, frame_id) in internal_vectors(controller, internals, series=True).items()}
 
 
-__all__ = ["INTERNAL_TOPIC_KEYS", "LabelledSeries", "RunRecord", "controller_internal_series"]
+__all__ = ["INTERNAL_TOPIC_KEYS", "LabelledSeries", "RunRecord", "continuous_angles", "controller_internal_series"]

@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 
 from auv_eval.metrics import tracking_error
 
-from .run_data import RunData
+from ..bags.run_record import RunRecord
 
 #: Points per plotted line after decimation (min/max pairs of this many buckets).
 ENVELOPE_BUCKETS = 1200
@@ -82,7 +82,7 @@ class Style:
     label: str
 
 
-def run_styles(runs: Sequence[RunData]) -> list[Style]:
+def run_styles(runs: Sequence[RunRecord]) -> list[Style]:
     """A colour per run: the suite's controllers fixed, others from a cycle."""
     extra = iter(_EXTRA_COLORS * 4)
     out = []
@@ -92,7 +92,7 @@ def run_styles(runs: Sequence[RunData]) -> list[Style]:
         if c is None or c in used:
             c = next(extra)
         used.add(c)
-        out.append(Style(c, r.label.upper() if r.label in CONTROLLER_COLORS else r.label))
+        out.append(Style(c, r.provenance.label.upper() if r.provenance.label in CONTROLLER_COLORS else r.provenance.label))
     return out
 
 
@@ -116,7 +116,7 @@ def _window(ref: NDArray[np.float64] | None, unit: str, values: Sequence[NDArray
     return (lo - pad, hi + pad), clipped
 
 
-def _mark_divergence(ax: Any, runs: Sequence[RunData], styles: Sequence[Style], metrics: Sequence[dict[str, Any]]) -> None:
+def _mark_divergence(ax: Any, runs: Sequence[RunRecord], styles: Sequence[Style], metrics: Sequence[dict[str, Any]]) -> None:
     for style, m in zip(styles, metrics):
         t_div = m.get("divergence_time")
         if t_div is not None:
@@ -132,16 +132,16 @@ def _finish(fig: Any, path: Path, margins: dict[str, float] | None = None) -> Pa
     return path
 
 
-def _display_eta(run: RunData) -> NDArray[np.float64]:
-    eta = run.x[:, :6].copy()
+def _display_eta(run: RunRecord) -> NDArray[np.float64]:
+    eta = run.x_true[:, :6].copy()
     if run.unwrapped_angles is not None:
         eta[:, 3:] = run.unwrapped_angles
     eta[:, 3:] = np.degrees(eta[:, 3:])
     return eta
 
 
-def _display_ref(run: RunData) -> NDArray[np.float64]:
-    ref = run.guidance_eta_ref.copy()
+def _display_ref(run: RunRecord) -> NDArray[np.float64]:
+    ref = run.eta_ref.copy()
     ang = ref[:, 3:]
     if np.all(np.isfinite(ang)):
         ang = np.unwrap(ang, axis=0)
@@ -151,7 +151,7 @@ def _display_ref(run: RunData) -> NDArray[np.float64]:
     return ref
 
 
-def eta_figure(scenario: str, runs: Sequence[RunData], metrics: Sequence[dict[str, Any]], path: Path) -> Path:
+def eta_figure(scenario: str, runs: Sequence[RunRecord], metrics: Sequence[dict[str, Any]], path: Path) -> Path:
     """eta(t) of every run with the guidance reference: positions left, attitude right."""
     plt = _plt()
     styles = run_styles(runs)
@@ -178,14 +178,14 @@ def eta_figure(scenario: str, runs: Sequence[RunData], metrics: Sequence[dict[st
     return _finish(fig, path)
 
 
-def error_figure(scenario: str, runs: Sequence[RunData], metrics: Sequence[dict[str, Any]], path: Path) -> Path:
+def error_figure(scenario: str, runs: Sequence[RunRecord], metrics: Sequence[dict[str, Any]], path: Path) -> Path:
     """Tracking errors eta - eta_ref (angles wrapped, degrees) with each run's RMS in the legend."""
     plt = _plt()
     styles = run_styles(runs)
     fig, axes = plt.subplots(3, 2, figsize=(12, 8.5), sharex=True)
     errs = []
     for r in runs:
-        e = tracking_error(r.x[:, :6], r.eta_ref)
+        e = tracking_error(r.x_true[:, :6], r.tracked)
         e[:, 3:] = np.degrees(e[:, 3:])
         jump = np.zeros(e.shape, dtype=bool)
         jump[1:, 3:] = np.abs(np.diff(e[:, 3:], axis=0)) > 180.0  # a wrap from +180 to -180: a gap, not a line
@@ -216,7 +216,7 @@ def error_figure(scenario: str, runs: Sequence[RunData], metrics: Sequence[dict[
     return _finish(fig, path)
 
 
-def thrust_figure(scenario: str, runs: Sequence[RunData], path: Path) -> Path | None:
+def thrust_figure(scenario: str, runs: Sequence[RunRecord], path: Path) -> Path | None:
     """Thruster forces (N) per thruster, every run, with the saturation limits."""
     have = [(r, s) for r, s in zip(runs, run_styles(runs)) if r.thrusts is not None]
     if not have:
@@ -254,24 +254,24 @@ def _path_window(ref: NDArray[np.float64], values: Sequence[NDArray[np.float64]]
     return lim
 
 
-def path3d_figure(scenario: str, runs: Sequence[RunData], path: Path) -> Path:
+def path3d_figure(scenario: str, runs: Sequence[RunRecord], path: Path) -> Path:
     """3-D path (NED: north, east, depth down) of every run with the reference."""
     plt = _plt()
     styles = run_styles(runs)
     fig = plt.figure(figsize=(9, 8))
     ax = fig.add_subplot(projection="3d")
-    ref = runs[0].guidance_eta_ref
+    ref = runs[0].eta_ref
     for r, s in zip(runs, styles):
         n = len(r.t)
         stride = max(1, n // 3000)
-        x = r.x[::stride]
+        x = r.x_true[::stride]
         ax.plot(x[:, 1], x[:, 0], x[:, 2], color=s.color, linewidth=1.0, label=s.label)
     stride = max(1, len(ref) // 3000)
     ax.plot(ref[::stride, 1], ref[::stride, 0], ref[::stride, 2], color="black", linestyle="--", linewidth=1.0,
             label="reference")
     ax.scatter([ref[0, 1]], [ref[0, 0]], [ref[0, 2]], color="black", marker="o", s=20, label="start")
     for k, axis_set in ((1, ax.set_xlim), (0, ax.set_ylim), (2, ax.set_zlim)):
-        lim = _path_window(ref[:, k], [r.x[:, k] for r in runs])
+        lim = _path_window(ref[:, k], [r.x_true[:, k] for r in runs])
         if lim:
             axis_set(*lim)
     ax.invert_zaxis()
@@ -283,18 +283,18 @@ def path3d_figure(scenario: str, runs: Sequence[RunData], path: Path) -> Path:
     return _finish(fig, path, {"left": 0.02, "right": 0.96, "bottom": 0.04, "top": 0.95})
 
 
-def topview_figure(scenario: str, runs: Sequence[RunData], path: Path) -> Path:
+def topview_figure(scenario: str, runs: Sequence[RunRecord], path: Path) -> Path:
     """Top view: north up, east right, equal scale."""
     plt = _plt()
     styles = run_styles(runs)
     fig, ax = plt.subplots(figsize=(8, 7.5))
-    ref = runs[0].guidance_eta_ref
+    ref = runs[0].eta_ref
     for r, s in zip(runs, styles):
-        ax.plot(r.x[:, 1], r.x[:, 0], color=s.color, linewidth=1.0, label=s.label)
+        ax.plot(r.x_true[:, 1], r.x_true[:, 0], color=s.color, linewidth=1.0, label=s.label)
     ax.plot(ref[:, 1], ref[:, 0], color="black", linestyle="--", linewidth=1.0, label="reference")
     ax.plot([ref[0, 1]], [ref[0, 0]], "ko", markersize=4, label="start")
-    xl = _path_window(ref[:, 1], [r.x[:, 1] for r in runs])
-    yl = _path_window(ref[:, 0], [r.x[:, 0] for r in runs])
+    xl = _path_window(ref[:, 1], [r.x_true[:, 1] for r in runs])
+    yl = _path_window(ref[:, 0], [r.x_true[:, 0] for r in runs])
     if xl and yl:
         ax.set_xlim(*xl)
         ax.set_ylim(*yl)
@@ -307,22 +307,22 @@ def topview_figure(scenario: str, runs: Sequence[RunData], path: Path) -> Path:
     return _finish(fig, path, {"left": 0.1, "right": 0.97, "bottom": 0.08, "top": 0.94})
 
 
-def membership_figure(scenario: str, runs: Sequence[RunData], path: Path) -> Path | None:
+def membership_figure(scenario: str, runs: Sequence[RunRecord], path: Path) -> Path | None:
     """MRAFC membership degrees mu_i(t) (of the reference model's yaw, eq. 34), one panel per run that has them."""
-    have = [r for r in runs if r.memberships is not None and r.memberships.shape[1] > 0]
+    have = [r for r in runs if "membership_degrees" in r.internals and r.internals["membership_degrees"].labels]
     if not have:
         return None
     plt = _plt()
     fig, axes = plt.subplots(len(have), 1, figsize=(12, 2.8 * len(have) + 1), sharex=True, squeeze=False)
     for ax, r in zip(axes[:, 0], have):
-        labels = r.membership_labels or tuple(f"mu_{i + 1}" for i in range(r.memberships.shape[1]))
+        labels, values = r.internals["membership_degrees"].labels, r.internals["membership_degrees"].values
         model = [i for i, lab in enumerate(labels) if "." not in lab] or list(range(len(labels)))
         for i in model:
             point = MEMBERSHIP_POINTS.get(labels[i])
-            ax.plot(*envelope(r.t, r.memberships[:, i]), linewidth=1.0,
+            ax.plot(*envelope(r.t, values[:, i]), linewidth=1.0,
                     label=labels[i] + (f" (psi = {point})" if point else ""))
         ax.set_ylim(-0.05, 1.05)
-        ax.set_ylabel(f"{r.label}: mu (-)")
+        ax.set_ylabel(f"{r.provenance.label}: mu (-)")
         ax.grid(True, alpha=0.3)
         ax.legend(loc="center right", fontsize=8, title="operating point", title_fontsize=7)
     axes[-1, 0].set_xlabel("t (s)")
@@ -330,7 +330,7 @@ def membership_figure(scenario: str, runs: Sequence[RunData], path: Path) -> Pat
     return _finish(fig, path)
 
 
-def disturbance_figure(scenario: str, runs: Sequence[RunData], path: Path) -> Path | None:
+def disturbance_figure(scenario: str, runs: Sequence[RunRecord], path: Path) -> Path | None:
     """External wrench tau_ext(t) (body FRD): forces (N) and moments (N m); None if absent or zero."""
     have = [r for r in runs if r.tau_ext is not None and np.any(np.nan_to_num(r.tau_ext) != 0.0)]
     if not have:
@@ -351,7 +351,7 @@ def disturbance_figure(scenario: str, runs: Sequence[RunData], path: Path) -> Pa
         ax.legend(loc="best", fontsize=8)
     same = all(x.tau_ext is not None and x.tau_ext.shape == r.tau_ext.shape
                and np.allclose(x.tau_ext, r.tau_ext, equal_nan=True) for x in have)
-    note = "" if same else f" (run {r.label}; the runs differ)"
+    note = "" if same else f" (run {r.provenance.label}; the runs differ)"
     fig.suptitle(f"{scenario}: external disturbance tau_ext(t), body frame{note}")
     return _finish(fig, path)
 
@@ -360,7 +360,7 @@ MEMBERSHIP_POINTS = {"mu_1": "180 deg", "mu_2": "90 deg", "mu_3": "0 deg", "mu_4
 FIGURES: tuple[str, ...] = ("eta", "errors", "thrusts", "path3d", "topview", "memberships", "disturbance")
 
 
-def scenario_figures(scenario: str, runs: Sequence[RunData], metrics: Sequence[dict[str, Any]], out_dir: Path
+def scenario_figures(scenario: str, runs: Sequence[RunRecord], metrics: Sequence[dict[str, Any]], out_dir: Path
                      ) -> tuple[dict[str, str], list[str]]:
     """Write the figure set of one scenario; ({kind: file name}, notes on figures not drawn)."""
     out_dir.mkdir(parents=True, exist_ok=True)

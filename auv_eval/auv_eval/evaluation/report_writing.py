@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
 from .published_tables import published_tables
-from .run_data import RunData
+from ..bags.run_record import RunRecord
 from .run_evaluation import ANGLE_NOTE
 from .tables import group_by_scenario, tables_csv, tables_markdown
 
@@ -40,7 +40,7 @@ def prepare_output(out: Path) -> None:
 #: Worker processes drawing the figures of different scenarios at once (default: one per CPU, at most 4);
 #: matplotlib is single-threaded and a scenario's figure set costs ~2 s of CPU.
 FIGURE_JOBS_ENV = "AUV_EVAL_FIGURE_JOBS"
-_WORK: list[tuple[str, list[RunData], list[dict[str, Any]]]] = []
+_WORK: list[tuple[str, list[RunRecord], list[dict[str, Any]]]] = []
 
 
 def figure_jobs(n_scenarios: int) -> int:
@@ -57,7 +57,7 @@ def _draw_one(i: int, fig_dir: Path) -> tuple[dict[str, str], list[str]]:
     return scenario_figures(scenario, runs, metrics, fig_dir)
 
 
-def _draw_all(work: list[tuple[str, list[RunData], list[dict[str, Any]]]], fig_dir: Path,
+def _draw_all(work: list[tuple[str, list[RunRecord], list[dict[str, Any]]]], fig_dir: Path,
               on_scenario: Callable[[str, int, int], None] | None) -> list[tuple[str, tuple[dict[str, str], list[str]]]]:
     """Figure sets of every scenario, in ``work`` order; scenarios drawn in parallel forked processes
     (they inherit the runs: nothing is pickled but the file names coming back), sequentially when one
@@ -90,7 +90,7 @@ def _draw_all(work: list[tuple[str, list[RunData], list[dict[str, Any]]]], fig_d
 def write_report(
     out: Path,
     entries: Sequence[dict[str, Any]],
-    runs: Sequence[RunData],
+    runs: Sequence[RunRecord],
     *,
     compare: bool = False,
     figures: bool = True,
@@ -105,11 +105,11 @@ def write_report(
     figure_index: dict[str, dict[str, str]] = {}
     if figures:
         fig_dir = out / FIGURE_DIR
-        by_scenario: dict[str, list[tuple[RunData, dict[str, Any]]]] = {}
+        by_scenario: dict[str, list[tuple[RunRecord, dict[str, Any]]]] = {}
         for run, entry in zip(runs, entries):
-            by_scenario.setdefault(run.scenario, []).append((run, entry))
+            by_scenario.setdefault(run.provenance.scenario, []).append((run, entry))
         grouped = group_by_scenario(entries)
-        work: list[tuple[str, list[RunData], list[dict[str, Any]]]] = []
+        work: list[tuple[str, list[RunRecord], list[dict[str, Any]]]] = []
         for scenario in grouped:
             order = {id(e): k for k, e in enumerate(grouped[scenario])}
             pairs = sorted(by_scenario[scenario], key=lambda p: order[id(p[1])])

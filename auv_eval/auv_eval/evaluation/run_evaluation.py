@@ -1,4 +1,4 @@
-"""All metrics of one RunData as a JSON-ready dict (the per-run entry of REPORT/metrics.json).
+"""All metrics of one RunRecord read by run_loading as a JSON-ready dict (the per-run entry of REPORT/metrics.json).
 
 Every number comes from auv_eval.metrics (so ``rms``, ``max_abs``, ``saturation_fraction`` and the
 divergence fields equal the runner's metrics.json for the same run). What could not be computed is
@@ -13,36 +13,34 @@ import numpy as np
 from auv_eval.metrics import (
     DEFAULT_DIVERGENCE_THRESHOLD_M,
     DEFAULT_SETTLING_BAND,
-    per_axis,
-    rms,
+    compute_metrics,
     step_responses,
     thrust_metrics,
-    tracking_error,
-    tracking_metrics,
 )
 
-from .run_data import RunData
+from ..bags.run_record import RunRecord
 
 ANGLE_NOTE = ("angle errors (phi, theta, psi) wrapped to (-pi, pi] before RMS / max / IAE; the paper did not wrap; "
               "rms_unwrapped keeps the raw difference of the continuous (np.unwrap) angles")
 
 
-def evaluate_run(run: RunData, settling_band: float = DEFAULT_SETTLING_BAND,
+def evaluate_run(run: RunRecord, settling_band: float = DEFAULT_SETTLING_BAND,
                  position_threshold: float = DEFAULT_DIVERGENCE_THRESHOLD_M) -> dict[str, Any]:
-    """Metrics of one run plus where the numbers came from."""
-    skipped = list(run.skipped)
-    x = run.x if run.has_twist else run.x[:, :6]
-    m = tracking_metrics(run.t, x, run.eta_ref, position_threshold, run.unwrapped_angles)
+    """Metrics of one run (with its run_loading.Provenance) plus where the numbers came from."""
+    info = run.provenance
+    skipped = list(info.skipped)
+    t = run.t
+    x = run.x_true if info.has_twist else run.x_true[:, :6]
+    guidance = None if np.array_equal(run.tracked, run.eta_ref, equal_nan=True) else run.eta_ref
+    m = compute_metrics(t, x, run.tracked, None, None, position_threshold, guidance,
+                        unwrapped_angles=run.unwrapped_angles, with_iae=True)
     if run.unwrapped_angles is None:
+        del m["rms_unwrapped"]
         skipped.append("rms_unwrapped: the angles are not finite everywhere (no continuous angle history)")
-    if not np.array_equal(run.eta_ref, run.guidance_eta_ref, equal_nan=True):
-        m["rms_guidance"] = per_axis(rms(tracking_error(run.x[:, :6], run.guidance_eta_ref)))
-    m["samples"] = run.samples
-    m["duration"] = float(run.t[-1] - run.t[0]) if run.samples else 0.0
     if run.thrusts is not None:
         finite = np.all(np.isfinite(run.thrusts), axis=1)
         limits = run.thrust_limits if run.thrust_limits is not None else np.full(len(run.thruster_names), np.inf)
-        th = thrust_metrics(run.t[finite], run.thrusts[finite], limits, run.thruster_names)
+        th = thrust_metrics(t[finite], run.thrusts[finite], limits, run.thruster_names)
         if run.thrust_limits is None:
             th["saturation_fraction"] = None
             th["saturation_fraction_per_thruster"] = None
@@ -50,29 +48,29 @@ def evaluate_run(run: RunData, settling_band: float = DEFAULT_SETTLING_BAND,
         m["saturation_fraction"] = th["saturation_fraction"]
         m["thrust"] = th
     else:
-        m["saturation_fraction"] = None
         skipped.append("thrust metrics: no thrust topic")
-    if run.trajectory_kind == "regulation":
+    if info.trajectory_kind == "regulation":
         m["settling_band"] = settling_band
-        m["steps"] = step_responses(run.t, run.x[:, :6], run.eta_ref, band=settling_band)
-    info = {
-        "label": run.label,
-        "scenario": run.scenario,
-        "controller": run.controller,
-        "bag": str(run.source.bag),
-        "storage": run.storage,
-        "read_mode": run.bag_mode,
-        "scenario_file": str(run.source.scenario_file) if run.source.scenario_file else None,
-        "identity_from": dict(run.source.origin),
-        "trajectory_kind": run.trajectory_kind,
-        "topics": dict(run.topics),
-        "conventions": dict(run.conventions),
-        "alignment": {"on": "header.stamp", **run.alignment},
+        m["steps"] = step_responses(t, run.x_true[:, :6], run.tracked, band=settling_band)
+    source = info.source
+    head = {
+        "label": info.label,
+        "scenario": info.scenario,
+        "controller": source.controller,
+        "bag": str(source.bag),
+        "storage": info.storage,
+        "read_mode": info.bag_mode,
+        "scenario_file": str(source.scenario_file) if source.scenario_file else None,
+        "identity_from": dict(source.origin),
+        "trajectory_kind": info.trajectory_kind,
+        "topics": dict(info.topics),
+        "conventions": dict(info.conventions),
+        "alignment": {"on": "header.stamp", **info.alignment},
         "t0_stamp_ns": run.t0_ns,
-        "reference_for_rms": run.reference_for_rms,
+        "reference_for_rms": info.reference_for_rms,
         "angle_errors": ANGLE_NOTE,
     }
-    return {**info, "metrics": m, "skipped": skipped, "warnings": list(run.warnings)}
+    return {**head, "metrics": m, "skipped": skipped, "warnings": list(info.warnings)}
 
 
 __all__ = ["ANGLE_NOTE", "evaluate_run"]

@@ -1,4 +1,4 @@
-"""Read one run's bag into RunData: pick the topics, check their types, decode, convert to NED/FRD, align
+"""Read one run's bag into a RunRecord (the one run object, bags.run_record): pick the topics, check their types, decode, convert to NED/FRD, align
 on header.stamp, rebuild the reference the controller tracked, and note what had to be skipped.
 
 The tracked reference: with the authors' heading rule (MODEL.md section 3) the controller's psi_ref
@@ -19,13 +19,11 @@ from auv_msgs_py import frames
 from auv_msgs_py.vector_layouts import THRUSTER_NAMES
 
 from ..bags.opening import OpenedBag, open_bag
-from ..bags.reading import continuous_angles
-from ..bags.run_record import LabelledSeries
+from ..bags.run_record import LabelledSeries, RunRecord
 from ..bags.cache import decode_topics
 from auv_eval.metrics import is_piecewise_constant
 from ..bags.input_errors import EvaluationInputError
 from ..bags.decoding import TopicArrays, thruster_labels
-from .run_data import RunData
 from .run_discovery import RunSource
 from .stamp_alignment import Alignment, align, sort_unique, take
 from .topic_selection import JOINT_STATE, ROLES, TopicSelection, topic_selection
@@ -44,6 +42,33 @@ class LoadOptions:
     thrust_limits: tuple[float, ...] | None = None
     use_scenario: bool = True
     fast_decode: bool = True
+
+
+@dataclass
+class Provenance:
+    """What auv-evaluate knows about a RunRecord it read: the run's identity, the topics used per role,
+    their frame convention (NED | ENU) and stamp alignment (exact | hold), what was warned about or
+    skipped, and the trajectory kind (spiral | regulation | unknown, from the scenario or the reference)."""
+
+    source: RunSource
+    reference_for_rms: str
+    has_twist: bool
+    trajectory_kind: str = "unknown"
+    topics: dict[str, str] = field(default_factory=dict)
+    conventions: dict[str, str] = field(default_factory=dict)
+    alignment: dict[str, str] = field(default_factory=dict)
+    warnings: list[str] = field(default_factory=list)
+    skipped: list[str] = field(default_factory=list)
+    bag_mode: str = "rosbags"
+    storage: str = "mcap"
+
+    @property
+    def label(self) -> str:
+        return self.source.label or self.source.controller
+
+    @property
+    def scenario(self) -> str:
+        return self.source.scenario
 
 
 # ------------------------------------------------------------------------------------ topic choice
@@ -166,13 +191,11 @@ def _scenario_limits(scenario: Any, names: tuple[str, ...]) -> NDArray[np.float6
 
 
 def tracked_reference(scenario: Any, eta_ref: NDArray[np.float64], x_meas: NDArray[np.float64] | None,
-                      refmodel: tuple[tuple[str, ...], NDArray[np.float64]] | None,
-                      warnings: list[str]) -> tuple[NDArray[np.float64], str]:
+                      internals: dict[str, LabelledSeries], warnings: list[str]) -> tuple[NDArray[np.float64], str]:
     """(eta_ref the controller tracked, how it was obtained) via bags.run_metrics.tracked_eta_reference."""
     from auv_eval.bags.run_metrics import heading_positions, tracked_eta_reference
 
     x_meas = x_meas if x_meas is not None else np.full((eta_ref.shape[0], 12), np.nan)
-    internals = {"reference_model_state": LabelledSeries(*refmodel)} if refmodel is not None else {}
     try:
         if heading_positions(scenario, x_meas, internals) is None:
             return eta_ref, "guidance eta_ref (the controller tracks the guidance heading)"
@@ -185,8 +208,8 @@ def tracked_reference(scenario: Any, eta_ref: NDArray[np.float64], x_meas: NDArr
 
 
 # ------------------------------------------------------------------------------------ the run
-def load_run(source: RunSource, options: LoadOptions | None = None, progress: Progress | None = None) -> RunData:
-    """RunData of one run; EvaluationInputError (one line, names the bag) for unusable input."""
+def load_run(source: RunSource, options: LoadOptions | None = None, progress: Progress | None = None) -> RunRecord:
+    """RunRecord (with its Provenance) of one run; EvaluationInputError (one line, names the bag) for unusable input."""
     options = options or LoadOptions()
     try:
         return _load_run(source, options, progress)
@@ -196,7 +219,7 @@ def load_run(source: RunSource, options: LoadOptions | None = None, progress: Pr
         raise
 
 
-def _load_run(source: RunSource, options: LoadOptions, progress: Progress | None) -> RunData:
+def _load_run(source: RunSource, options: LoadOptions, progress: Progress | None) -> RunRecord:
     warnings: list[str] = []
     skipped: list[str] = []
     bag = open_bag(source.bag)
@@ -253,41 +276,38 @@ def _load_run(source: RunSource, options: LoadOptions, progress: Progress | None
     scenario = load_scenario(source, warnings) if options.use_scenario else None
     if scenario is not None:
         short_run_warning(scenario, grid, warnings)
+    x_meas = None
+    if "measured" in arrays:
+        m_eta, m_nu = pose_arrays(arrays["measured"], conventions["measured"])
+        x_meas = np.column_stack([take(m_eta, aligned["measured"]), take(m_nu, aligned["measured"]) if m_nu is not None
+                                  else np.full((len(grid), 6), np.nan)])
+    internals: dict[str, LabelledSeries] = {}
+    for role, key in (("reference_model", "reference_model_state"), ("memberships", "membership_degrees")):
+        if role in arrays:
+            internals[key] = LabelledSeries(tuple(arrays[role].strings.get("name", ())),
+                                            take(arrays[role].fields["position"], aligned[role]))
     eta_ref, ref_note = guidance_ref, "reference topic as recorded"
     if scenario is not None:
-        x_meas = None
-        if "measured" in arrays:
-            m_eta, m_nu = pose_arrays(arrays["measured"], conventions["measured"])
-            x_meas = np.column_stack([take(m_eta, aligned["measured"]),
-                                      take(m_nu, aligned["measured"]) if m_nu is not None
-                                      else np.full((len(grid), 6), np.nan)])
-        refmodel = None
-        if "reference_model" in arrays:
-            rm = arrays["reference_model"]
-            refmodel = (tuple(rm.strings.get("name", ())), take(rm.fields["position"], aligned["reference_model"]))
-        eta_ref, ref_note = tracked_reference(scenario, guidance_ref, x_meas, refmodel, warnings)
+        eta_ref, ref_note = tracked_reference(scenario, guidance_ref, x_meas, internals, warnings)
         gap = ~np.all(np.isfinite(eta_ref), axis=1) & np.all(np.isfinite(guidance_ref), axis=1)
         if gap.any() and not gap.all():
             warnings.append(f"{int(gap.sum())} samples left out: the controller's heading position is missing there")
             sel = ~gap
             grid, x, eta_ref, guidance_ref = grid[sel], x[sel], eta_ref[sel], guidance_ref[sel]
+            x_meas = x_meas[sel] if x_meas is not None else None
+            internals = {k: LabelledSeries(s.labels, s.values[sel]) for k, s in internals.items()}
             aligned = {role: Alignment(al.index[sel], al.mode) for role, al in aligned.items()}
         elif gap.all():
             warnings.append("psi: controller heading position missing at every sample; using the guidance reference")
             eta_ref, ref_note = guidance_ref, "guidance eta_ref (controller heading not rebuildable)"
 
-    t0 = int(state.stamps_ns[order][0])
-    run = RunData(
-        source=source, t=(grid - t0) * 1e-9, stamps_ns=grid, t0_ns=t0, x=x, has_twist=nu is not None,
-        eta_ref=eta_ref, guidance_eta_ref=guidance_ref, reference_for_rms=ref_note,
-        unwrapped_angles=continuous_angles(x[:, 3:6]) if np.all(np.isfinite(x[:, 3:6])) else None,
-        topics=dict(chosen), conventions={r: c for r, c in conventions.items() if r in chosen},
-        alignment={r: a.mode for r, a in aligned.items()}, warnings=warnings, skipped=skipped,
-        bag_mode=bag.mode, storage=bag.storage,
-    )
-    if not run.has_twist:
+    info = Provenance(source=source, reference_for_rms=ref_note, has_twist=nu is not None, topics=dict(chosen),
+                      conventions={r: c for r, c in conventions.items() if r in chosen},
+                      alignment={r: a.mode for r, a in aligned.items()}, warnings=warnings, skipped=skipped,
+                      bag_mode=bag.mode, storage=bag.storage)
+    if not info.has_twist:
         skipped.append("state twist: the state topic is a PoseStamped (no body velocities)")
-
+    thrusts, names, limits = None, THRUSTER_NAMES, None
     if "thrusts" in arrays:
         th = arrays["thrusts"]
         names = thruster_labels(th, THRUSTER_NAMES)
@@ -295,11 +315,9 @@ def _load_run(source: RunSource, options: LoadOptions, progress: Progress | None
         if th.msgtype == JOINT_STATE and np.all(np.isnan(values)) and not np.all(np.isnan(th.fields["position"])):
             values = th.fields["position"]
             warnings.append(f"thrusts: {chosen['thrusts']} has no effort values; read position as thrust (N)")
-        run.thrusts = take(values, aligned["thrusts"])
-        run.thruster_names = names
+        thrusts = take(values, aligned["thrusts"])
         if th.stamp_source != "header.stamp":
             warnings.append(f"thrusts: {chosen['thrusts']} has no header; aligned on bag time")
-        limits = None
         if options.thrust_limits is not None:
             lim = options.thrust_limits
             if len(lim) == 1:
@@ -310,26 +328,21 @@ def _load_run(source: RunSource, options: LoadOptions, progress: Progress | None
                 raise EvaluationInputError(bag.path, f"--thrust-limit has {len(lim)} values for {len(names)} thrusters")
         elif scenario is not None:
             limits = _scenario_limits(scenario, names)
-        run.thrust_limits = limits
         if limits is None:
             skipped.append("saturation fraction: thrust limits unknown (no scenario file; give --thrust-limit N)")
+    tau_ext = None
     if "disturbance" in arrays:
-        run.tau_ext = take(wrench_array(arrays["disturbance"], conventions["disturbance"]), aligned["disturbance"])
-    if "memberships" in arrays:
-        ms = arrays["memberships"]
-        run.memberships = take(ms.fields["position"], aligned["memberships"])
-        run.membership_labels = tuple(ms.strings.get("name", ()))
-
+        tau_ext = take(wrench_array(arrays["disturbance"], conventions["disturbance"]), aligned["disturbance"])
     if source.controller in ("lqr", "mrac"):  # these laws have no membership degrees: nothing was lost
-        run.skipped = [s for s in run.skipped if not s.startswith("memberships:")]
+        info.skipped = skipped = [s for s in skipped if not s.startswith("memberships:")]
     if scenario is not None:
-        run.trajectory_kind = scenario.trajectory_kind
-        run.scenario_info = {"file": str(source.scenario_file), "profile": scenario.provenance.get("profile"),
-                             "trajectory": scenario.trajectory_kind, "description": scenario.description}
+        info.trajectory_kind = scenario.trajectory_kind
     else:
-        run.trajectory_kind = "regulation" if is_piecewise_constant(eta_ref) else "unknown"
-    return run
+        info.trajectory_kind = "regulation" if is_piecewise_constant(eta_ref) else "unknown"
+    return RunRecord(t_ns=grid, x_true=x, eta_ref=guidance_ref, eta_tracked=eta_ref, x_meas=x_meas, thrusts=thrusts,
+                     thruster_names=names, thrust_limits=limits, tau_ext=tau_ext, internals=internals,
+                     controller=source.controller, t0_ns=int(state.stamps_ns[order][0]), provenance=info)
 
 
-__all__ = ["LoadOptions", "METRIC_ROLES", "choose_topics", "load_run", "load_scenario", "pose_arrays",
+__all__ = ["LoadOptions", "METRIC_ROLES", "Provenance", "choose_topics", "load_run", "load_scenario", "pose_arrays",
            "topic_convention", "tracked_reference"]
