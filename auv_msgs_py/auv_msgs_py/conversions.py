@@ -1,8 +1,8 @@
-"""numpy <-> standard ROS messages for the suite's topics, exact stamp arithmetic and usability checks.
+"""numpy <-> standard ROS messages for the suite's topics and exact stamp arithmetic.
 
 Two directions with different requirements:
 
-* message -> numpy (``odometry_to_state``, ``stamp_to_ns``, ``*_problem`` validators, ...) is duck
+* message -> numpy (``odometry_to_state``, ``stamp_to_ns``, ``stamp_problem``, ...) is duck
   typed: it only reads attributes, so it works on rclpy messages and on objects deserialized by
   rosbags (``Stores.ROS2_JAZZY``; sequences arrive as numpy arrays there) and needs no ROS.
 * numpy -> message builders (``state_to_odometry``, ...) return rclpy message objects; the message
@@ -30,7 +30,7 @@ from __future__ import annotations
 import array
 import math
 import operator
-from typing import TYPE_CHECKING, Any, Iterable, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, Iterable, Mapping
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -544,142 +544,13 @@ def diagnostic_level(status: Any) -> int:
     return lvl[0] if isinstance(lvl, (bytes, bytearray)) else int(lvl)
 
 
-# =========================================================================== validation
-def _nonfinite(values: Sequence[float], labels: Sequence[str]) -> str | None:
-    bad = [lab for lab, v in zip(labels, values) if not math.isfinite(float(v))]
-    return f"non-finite {', '.join(bad)}" if bad else None
-
-
 def stamp_problem(stamp: Any) -> str | None:
-    """None if a Time is well formed (0 <= nanosec < 1e9), else the reason."""
+    """None if a Time is well formed (0 <= nanosec < 1e9), else the reason. Whether a decoded input may
+    drive the controller (frames, finite values, quaternion, age) is auv_control.safety.input_validation's job."""
     try:
         n = int(stamp.nanosec)
     except (AttributeError, TypeError, ValueError):
         return "stamp has no integer nanosec"
     if not 0 <= n < NS_PER_S:
         return f"stamp nanosec {n} outside [0, 1e9)"
-    return None
-
-
-def stamp_age_problem(stamp_ns: int, now_ns: int, max_age_ns: int, max_ahead_ns: int = 0) -> str | None:
-    """None if now - max_age <= stamp <= now + max_ahead (integer ns), else the reason (stale or from the future)."""
-    age = _as_ns(now_ns, "now_ns") - _as_ns(stamp_ns)
-    if age > max_age_ns:
-        return f"stale: stamp is {age} ns old (limit {max_age_ns} ns)"
-    if -age > max_ahead_ns:
-        return f"stamp is {-age} ns ahead of now (limit {max_ahead_ns} ns)"
-    return None
-
-
-def _header_problem(msg: Any, frame_id: str | None, convention: str | None, what: str = "frame_id") -> str | None:
-    problem = stamp_problem(msg.header.stamp)
-    if problem:
-        return problem
-    fid = str(msg.header.frame_id)
-    if frame_id is not None and fid != frame_id:
-        return f"{what} {fid!r} is not the expected {frame_id!r}"
-    if convention is not None and frame_convention(fid) != check_convention(convention):
-        return f"{what} {fid!r} is not {check_convention(convention)}"
-    return None
-
-
-def _quaternion_problem(o: Any, quat_norm_tol: float | None) -> str | None:
-    problem = _nonfinite([o.x, o.y, o.z, o.w], ["orientation.x", "orientation.y", "orientation.z", "orientation.w"])
-    if problem:
-        return problem
-    norm = math.sqrt(float(o.x) ** 2 + float(o.y) ** 2 + float(o.z) ** 2 + float(o.w) ** 2)
-    if norm < MIN_QUATERNION_NORM:
-        return f"orientation quaternion has norm {norm:.3g} (zero)"
-    if quat_norm_tol is not None and abs(norm - 1.0) > quat_norm_tol:
-        return f"orientation quaternion norm {norm:.12g} differs from 1 by more than {quat_norm_tol:g}"
-    return None
-
-
-def odometry_problem(
-    msg: Any,
-    *,
-    frame_id: str | None = None,
-    child_frame_id: str | None = None,
-    convention: str | None = None,
-    quat_norm_tol: float | None = None,
-) -> str | None:
-    """None if an Odometry can be used, else the first reason found.
-
-    Checks: well-formed stamp; expected frame ids (exact, and/or both in ``convention``); finite
-    position, orientation and twist; quaternion not ~zero (and within quat_norm_tol of 1 if given).
-    """
-    problem = _header_problem(msg, frame_id, convention)
-    if problem:
-        return problem
-    cid = str(msg.child_frame_id)
-    if child_frame_id is not None and cid != child_frame_id:
-        return f"child_frame_id {cid!r} is not the expected {child_frame_id!r}"
-    if convention is not None and frame_convention(cid) != check_convention(convention):
-        return f"child_frame_id {cid!r} is not {check_convention(convention)}"
-    p = msg.pose.pose.position
-    tw = msg.twist.twist
-    problem = _nonfinite(
-        [p.x, p.y, p.z, tw.linear.x, tw.linear.y, tw.linear.z, tw.angular.x, tw.angular.y, tw.angular.z],
-        ["position.x", "position.y", "position.z", "linear.x", "linear.y", "linear.z",
-         "angular.x", "angular.y", "angular.z"],
-    )
-    return problem or _quaternion_problem(msg.pose.pose.orientation, quat_norm_tol)
-
-
-def wrench_stamped_problem(msg: Any, *, frame_id: str | None = None, convention: str | None = None) -> str | None:
-    """None if a WrenchStamped can be used (stamp, expected frame, finite components), else the reason."""
-    problem = _header_problem(msg, frame_id, convention)
-    if problem:
-        return problem
-    f, t = msg.wrench.force, msg.wrench.torque
-    return _nonfinite([f.x, f.y, f.z, t.x, t.y, t.z], ["force.x", "force.y", "force.z", "torque.x", "torque.y", "torque.z"])
-
-
-def float64_multi_array_problem(msg: Any, *, names: Iterable[str] | None = THRUSTER_NAMES) -> str | None:
-    """None if a thrust Float64MultiArray yields finite forces for ``names``, else the reason."""
-    try:
-        values = float64_multi_array_to_thrusts(msg, THRUSTER_NAMES if names is None else names)
-    except ValueError as exc:
-        return str(exc)
-    bad = np.flatnonzero(~np.isfinite(values))
-    return f"non-finite thrust at index {bad.tolist()}" if bad.size else None
-
-
-def float64_problem(msg: Any) -> str | None:
-    """None if a std_msgs/Float64 holds a finite value."""
-    return None if math.isfinite(float(msg.data)) else f"non-finite value {float(msg.data)!r}"
-
-
-def joint_state_problem(
-    msg: Any,
-    *,
-    names: Iterable[str] | None = None,
-    field: str = "position",
-    frame_id: str | None = None,
-) -> str | None:
-    """None if ``field`` of a JointState has a finite value for each of ``names`` (None = all), else the reason."""
-    problem = _header_problem(msg, frame_id, None)
-    if problem:
-        return problem
-    try:
-        values = joint_state_values(msg, names, field)
-    except ValueError as exc:
-        return str(exc)
-    labels = [str(n) for n in (msg.name if names is None else names)]
-    return _nonfinite(values.tolist(), [f"{field}[{lab}]" for lab in labels])
-
-
-def path_problem(msg: Any, *, frame_id: str | None = None, convention: str | None = None) -> str | None:
-    """None if a Path has at least one pose, all finite with non-zero quaternions, in the expected frame."""
-    problem = _header_problem(msg, frame_id, convention)
-    if problem:
-        return problem
-    poses = list(msg.poses)
-    if not poses:
-        return "path has no poses"
-    for i, ps in enumerate(poses):
-        p = ps.pose.position
-        problem = _nonfinite([p.x, p.y, p.z], ["x", "y", "z"]) or _quaternion_problem(ps.pose.orientation, None)
-        if problem:
-            return f"pose {i}: {problem}"
     return None

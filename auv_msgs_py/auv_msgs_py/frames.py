@@ -380,35 +380,3 @@ def world_frame_id(convention: str = "NED", base: str = WORLD_FRAME_BASE) -> str
 def body_frame_id(convention: str = "NED", base: str = BODY_FRAME_BASE) -> str:
     """Body frame id for a convention: 'base_link_frd' (NED/FRD) or 'base_link' (ENU/FLU)."""
     return f"{base}_frd" if check_convention(convention) == "NED" else base
-
-
-def frame_id_problem(frame_id: str, *, expected: str | None = None, convention: str | None = None) -> str | None:
-    """None if frame_id is acceptable, else a reason: empty, not the expected id, or wrong convention."""
-    if not frame_id:
-        return "empty frame_id"
-    if expected is not None and frame_id != expected:
-        return f"frame_id {frame_id!r} is not the expected {expected!r}"
-    if convention is not None:
-        want = check_convention(convention)
-        got = frame_convention(frame_id)
-        if got != want:
-            return f"frame_id {frame_id!r} is {got}, expected {want}"
-    return None
-
-
-def frame_pair_problem(world_frame: str, body_frame: str) -> str | None:
-    """None if a world frame and a body frame use the same convention (odom_ned + base_link_frd, or odom + base_link)."""
-    for fid, what in ((world_frame, "world"), (body_frame, "body")):
-        if not fid:
-            return f"empty {what} frame_id"
-    wc, bc = frame_convention(world_frame), frame_convention(body_frame)
-    if wc != bc:
-        return f"world frame {world_frame!r} is {wc} but body frame {body_frame!r} is {bc}"
-    return None
-
-
-def require_frame_convention(frame_id: str, convention: str) -> None:
-    """Raise ValueError unless frame_id belongs to convention."""
-    problem = frame_id_problem(frame_id, convention=convention)
-    if problem is not None:
-        raise ValueError(problem)

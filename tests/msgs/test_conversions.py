@@ -263,7 +263,6 @@ def test_path_from_eta_samples(convention):
     np.testing.assert_array_equal(got_stamps, stamps[::100])
     np.testing.assert_allclose(got_eta[:, :3], eta[::100, :3], atol=0)
     assert angle_diff(got_eta[:, 3:], eta[::100, 3:]).max() < 1e-14
-    assert am.path_problem(msg, convention=convention) is None
 
 
 def test_path_input_checks():
@@ -287,75 +286,12 @@ def test_diagnostics():
 
 
 # ------------------------------------------------------------------ validation
-def good_odometry():
-    return am.state_to_odometry(np.array([1.0, 2, 3, 0.1, 0.2, 0.3, 0, 0, 0, 0, 0, 0]), 5)
-
-
-def test_good_messages_are_usable():
-    assert am.odometry_problem(good_odometry(), frame_id="odom_ned", child_frame_id="base_link_frd",
-                               convention="NED", quat_norm_tol=1e-12) is None
-    assert am.wrench_stamped_problem(am.wrench_to_wrench_stamped(np.ones(6), 0), frame_id="base_link_frd") is None
-    assert am.float64_multi_array_problem(am.thrusts_to_float64_multi_array(np.ones(6))) is None
-    assert am.joint_state_problem(am.thrusts_to_joint_state(np.ones(6), 0), names=am.THRUSTER_NAMES,
-                                  field="effort", frame_id="base_link_frd") is None
-    assert am.float64_problem(am.thrust_to_float64(1.0)) is None
-
-
-@pytest.mark.parametrize(
-    "mutate,needle",
-    [
-        (lambda m: setattr(m.pose.pose.position, "x", math.nan), "position.x"),
-        (lambda m: setattr(m.twist.twist.angular, "z", math.inf), "angular.z"),
-        (lambda m: setattr(m.twist.twist.linear, "y", -math.inf), "linear.y"),
-        (lambda m: setattr(m.pose.pose.orientation, "w", math.nan), "orientation.w"),
-        (lambda m: [setattr(m.pose.pose.orientation, a, 0.0) for a in "xyzw"], "zero"),
-        (lambda m: setattr(m.header, "frame_id", "odom"), "frame_id"),
-        (lambda m: setattr(m, "child_frame_id", "base_link"), "child_frame_id"),
-    ],
-)
-def test_odometry_problems_are_reported(mutate, needle):
-    msg = good_odometry()
-    mutate(msg)
-    reason = am.odometry_problem(msg, frame_id="odom_ned", child_frame_id="base_link_frd")
-    assert reason is not None and needle in reason
-
-
-def test_odometry_convention_and_norm_checks():
-    msg = good_odometry()
-    assert "ENU" in am.odometry_problem(msg, convention="ENU")
-    o = msg.pose.pose.orientation
-    o.x, o.y, o.z, o.w = 2 * o.x, 2 * o.y, 2 * o.z, 2 * o.w
-    assert am.odometry_problem(msg) is None  # usable: readers normalise
-    assert "norm" in am.odometry_problem(msg, quat_norm_tol=1e-6)
-    with pytest.raises(ValueError):
-        o.x = o.y = o.z = o.w = 0.0
-        am.odometry_to_state(msg)
-
-
-def test_other_problems_are_reported():
-    w = am.wrench_to_wrench_stamped(np.ones(6), 0)
-    w.wrench.torque.y = math.nan
-    assert "torque.y" in am.wrench_stamped_problem(w)
-    assert "frame_id" in am.wrench_stamped_problem(am.wrench_to_wrench_stamped(np.ones(6), 0), frame_id="x")
-    f = am.thrusts_to_float64_multi_array(np.ones(6))
-    f.data[3] = math.inf
-    assert "index [3]" in am.float64_multi_array_problem(f)
-    assert am.float64_multi_array_problem(f, names=["port"]) is None  # only port is used
-    j = am.thrusts_to_joint_state(np.ones(6), 0)
-    j.effort[2] = math.nan
-    assert "fore_h" in am.joint_state_problem(j, field="effort")
-    assert "not in" in am.joint_state_problem(j, names=["bow"], field="effort")
-    assert am.float64_problem(am.thrust_to_float64(math.nan)) is not None
-    from nav_msgs.msg import Path
-
-    assert "no poses" in am.path_problem(Path())
-
-
-def test_stamp_checks():
-    msg = good_odometry()
+def test_zero_quaternion_is_refused_and_bad_stamps_reported():
+    msg = am.state_to_odometry(np.array([1.0, 2, 3, 0.1, 0.2, 0.3, 0, 0, 0, 0, 0, 0]), 5)
+    assert am.stamp_problem(msg.header.stamp) is None
     msg.header.stamp.nanosec = 1_000_000_000
-    assert "nanosec" in am.odometry_problem(msg)
-    assert am.stamp_age_problem(100, 100, 0) is None
-    assert "stale" in am.stamp_age_problem(90, 100, 5)
-    assert "ahead" in am.stamp_age_problem(110, 100, 5)
-    assert am.stamp_age_problem(110, 100, 5, max_ahead_ns=10) is None
+    assert "nanosec" in am.stamp_problem(msg.header.stamp)
+    o = msg.pose.pose.orientation
+    o.x = o.y = o.z = o.w = 0.0
+    with pytest.raises(ValueError):
+        am.odometry_to_state(msg)

@@ -237,13 +237,5 @@ def test_frame_id_helpers():
     assert fr.world_frame_id("NED") == "odom_ned" and fr.body_frame_id("NED") == "base_link_frd"
     assert fr.world_frame_id("enu") == "odom" and fr.body_frame_id("ENU") == "base_link"
     assert fr.frame_convention(fr.world_frame_id("NED")) == "NED"
-    assert fr.frame_pair_problem("odom_ned", "base_link_frd") is None
-    assert fr.frame_pair_problem("odom", "base_link") is None
-    assert "ENU" in fr.frame_pair_problem("odom_ned", "base_link")
-    assert fr.frame_id_problem("", expected=None) == "empty frame_id"
-    assert fr.frame_id_problem("odom", convention="NED") is not None
-    assert fr.frame_id_problem("odom_ned", expected="odom_ned", convention="NED") is None
-    with pytest.raises(ValueError):
-        fr.require_frame_convention("odom", "NED")
     with pytest.raises(ValueError):
         fr.check_convention("NWU")

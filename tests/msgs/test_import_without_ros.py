@@ -44,9 +44,13 @@ _CHILD = textwrap.dedent(
                       covariance=np.zeros(36)),
               twist=NS(twist=NS(linear=v3(0.1, 0.2, 0.3), angular=v3(0.4, 0.5, 0.6)), covariance=np.zeros(36)))
     out["state"] = conversions.odometry_to_state(odom).tolist()
-    out["problem"] = conversions.odometry_problem(odom, convention="NED")
+    out["problem"] = conversions.stamp_problem(stamp)
     odom.pose.pose.orientation.w = 0.0
-    out["zero_q"] = conversions.odometry_problem(odom)
+    try:
+        conversions.odometry_to_state(odom)
+        out["zero_q"] = "read"
+    except ValueError as exc:
+        out["zero_q"] = str(exc)
     out["ns"] = auv_msgs_py.stamp_to_ns(stamp)
     js = NS(header=NS(stamp=stamp, frame_id=""), name=list(vector_layouts.THRUSTER_NAMES),
             position=np.full(6, np.nan), velocity=np.full(6, np.nan), effort=np.arange(6.0))

@@ -52,14 +52,13 @@ def test_odometry_numbers_identical_after_rosbags(ts, convention):
         assert am.stamp_to_ns(obj.header.stamp) == am.stamp_to_ns(msg.header.stamp)
         assert obj.header.frame_id == msg.header.frame_id and obj.child_frame_id == msg.child_frame_id
         np.testing.assert_array_equal(am.odometry_covariances(obj, convention)[0], cov)
-        assert am.odometry_problem(obj, convention=convention) is None
 
 
 def test_wrench_and_clock_after_rosbags(ts):
     tau = np.array([0.4, -0.4, 0.1, -0.01, 0.02, -0.03])
     w = through_rosbags(ts, am.wrench_to_wrench_stamped(tau, 11_200_000_000), "geometry_msgs/msg/WrenchStamped")
     np.testing.assert_array_equal(am.wrench_stamped_to_wrench(w), tau)
-    assert am.header_stamp_ns(w) == 11_200_000_000 and am.wrench_stamped_problem(w, frame_id="base_link_frd") is None
+    assert am.header_stamp_ns(w) == 11_200_000_000 and w.header.frame_id == "base_link_frd"
     c = through_rosbags(ts, am.ns_to_clock(125_000_000_000), "rosgraph_msgs/msg/Clock")
     assert am.clock_to_ns(c) == 125_000_000_000
 
@@ -69,10 +68,8 @@ def test_thrust_messages_after_rosbags(ts):
     arr = through_rosbags(ts, am.thrusts_to_float64_multi_array(f), "std_msgs/msg/Float64MultiArray")
     assert isinstance(arr.data, np.ndarray)
     np.testing.assert_array_equal(am.float64_multi_array_to_thrusts(arr), f)
-    assert am.float64_multi_array_problem(arr) is None
     js = through_rosbags(ts, am.thrusts_to_joint_state(f, 5_000_000), "sensor_msgs/msg/JointState")
     np.testing.assert_array_equal(am.joint_state_to_thrusts(js), f)
-    assert am.joint_state_problem(js, names=am.THRUSTER_NAMES, field="effort") is None
     one = through_rosbags(ts, am.thrust_to_float64(-0.75), "std_msgs/msg/Float64")
     assert am.float64_to_thrust(one) == -0.75
 
