@@ -51,7 +51,7 @@ _CHILD = textwrap.dedent(
         out["zero_q"] = "read"
     except ValueError as exc:
         out["zero_q"] = str(exc)
-    out["ns"] = auv_msgs_py.stamp_to_ns(stamp)
+    out["ns"] = conversions.stamp_to_ns(stamp)
     js = NS(header=NS(stamp=stamp, frame_id=""), name=list(vector_layouts.THRUSTER_NAMES),
             position=np.full(6, np.nan), velocity=np.full(6, np.nan), effort=np.arange(6.0))
     out["thrusts"] = conversions.joint_state_to_thrusts(js, ["aft_v", "port"]).tolist()

@@ -7,7 +7,8 @@ from __future__ import annotations
 
 import pytest
 
-import auv_msgs_py as am
+from auv_msgs_py import conversions as conv, frames as fr, qos, topics
+from auv_msgs_py.vector_layouts import THRUSTER_NAMES
 from auv_msgs_py import cdr
 from auv_msgs_py.topics import TF_KEYS, TOPICS, WHEELLESS_PACKAGES
 from ros_fixtures import ros_env  # noqa: F401 - fixture
@@ -18,8 +19,8 @@ NAMESPACES = ["/auv", "", "/", "fleet/auv2", "/sim_1/"]
 def test_keys_and_names_unique():
     assert len({s.key for s in TOPICS.values()}) == len(TOPICS)
     for namespace in NAMESPACES:
-        names = am.concrete_topics(namespace)  # raises on duplicates
-        assert len(names) == len(TOPICS) - 1 + len(am.THRUSTER_NAMES)
+        names = topics.concrete_topics(namespace)  # raises on duplicates
+        assert len(names) == len(TOPICS) - 1 + len(THRUSTER_NAMES)
 
 
 @pytest.mark.parametrize("namespace", NAMESPACES)
@@ -27,9 +28,9 @@ def test_names_are_valid_ros_topic_names(namespace):
     from rclpy.validate_full_topic_name import validate_full_topic_name
     from rclpy.validate_topic_name import validate_topic_name
 
-    for name in am.concrete_topics(namespace):
+    for name in topics.concrete_topics(namespace):
         assert validate_full_topic_name(name) is True, name
-    for name in am.node_topics():
+    for name in topics.node_topics():
         assert validate_topic_name(name) is True, name
 
 
@@ -72,10 +73,10 @@ def test_every_type_resolves_in_rosbags_and_rclpy():
 def test_frames_of_the_table_follow_the_ned_convention():
     for spec in TOPICS.values():
         if spec.key in TF_KEYS:  # REP 105: the tf tree is ENU/FLU, with static edges to the NED/FRD frames
-            assert (spec.frame_id, am.frame_convention(spec.frame_id)) == ("odom", "ENU"), spec.key
+            assert (spec.frame_id, fr.frame_convention(spec.frame_id)) == ("odom", "ENU"), spec.key
             continue
         if spec.frame_id:
-            assert am.frame_convention(spec.frame_id) == "NED", spec.key
+            assert fr.frame_convention(spec.frame_id) == "NED", spec.key
         if spec.msg_type == "nav_msgs/msg/Odometry":
             assert (spec.frame_id, spec.child_frame_id) == ("odom_ned", "base_link_frd")
         if spec.msg_type == "geometry_msgs/msg/WrenchStamped":
@@ -83,21 +84,21 @@ def test_frames_of_the_table_follow_the_ned_convention():
 
 
 def test_names_are_relative_to_the_node_namespace():
-    assert am.topic_name("odom_true") == "odometry/true"
-    assert am.topic_name("clock") == "/clock" and am.topic_name("diagnostics") == "/diagnostics"
-    assert am.TOPICS["odom_true"].resolve() == "/auv/odometry/true"
-    assert am.resolve_name("odometry/true", "fleet/auv2/") == "/fleet/auv2/odometry/true"
-    assert am.resolve_name("odometry/true", "") == am.resolve_name("odometry/true", "/") == "/odometry/true"
-    assert am.TOPICS["clock"].resolve("/other") == "/clock"
-    assert am.TOPICS["diagnostics"].resolve("/other") == "/diagnostics"
-    assert am.concrete_topics("/rexrov", keys=["odom_true", "clock"]) == {
-        "/rexrov/odometry/true": am.TOPICS["odom_true"], "/clock": am.TOPICS["clock"]}
+    assert topics.topic_name("odom_true") == "odometry/true"
+    assert topics.topic_name("clock") == "/clock" and topics.topic_name("diagnostics") == "/diagnostics"
+    assert topics.TOPICS["odom_true"].resolve() == "/auv/odometry/true"
+    assert topics.resolve_name("odometry/true", "fleet/auv2/") == "/fleet/auv2/odometry/true"
+    assert topics.resolve_name("odometry/true", "") == topics.resolve_name("odometry/true", "/") == "/odometry/true"
+    assert topics.TOPICS["clock"].resolve("/other") == "/clock"
+    assert topics.TOPICS["diagnostics"].resolve("/other") == "/diagnostics"
+    assert topics.concrete_topics("/rexrov", keys=["odom_true", "clock"]) == {
+        "/rexrov/odometry/true": topics.TOPICS["odom_true"], "/clock": topics.TOPICS["clock"]}
     with pytest.raises(ValueError):
-        am.resolve_name("odometry/true", "/1bad")
+        topics.resolve_name("odometry/true", "/1bad")
     with pytest.raises(ValueError):
-        am.topic_name("thruster_cmd_thrust")
+        topics.topic_name("thruster_cmd_thrust")
     with pytest.raises(KeyError):
-        am.topic_name("nope")
+        topics.topic_name("nope")
 
 
 @pytest.mark.ros
@@ -112,8 +113,8 @@ def test_names_resolve_as_rclpy_resolves_them(ros_env):
         for namespace in ("/auv", "/rexrov", "/fleet/auv2", "/"):
             node = rclpy.create_node("probe", namespace=namespace, context=context)
             try:
-                for name in am.node_topics():
-                    assert node.resolve_topic_name(name) == am.resolve_name(name, namespace), name
+                for name in topics.node_topics():
+                    assert node.resolve_topic_name(name) == topics.resolve_name(name, namespace), name
             finally:
                 node.destroy_node()
     finally:
@@ -121,32 +122,32 @@ def test_names_resolve_as_rclpy_resolves_them(ros_env):
 
 
 def test_thruster_topics_follow_gz_naming():
-    assert am.thruster_cmd_topic("port") == "model/auv/joint/port_joint/cmd_thrust"
-    assert am.resolve_name(am.thruster_cmd_topic("port"), "/") == "/model/auv/joint/port_joint/cmd_thrust"
-    assert am.thruster_cmd_topic("fore_v", model="rexrov", pattern="{model}/thrusters/{thruster}/input") \
+    assert topics.thruster_cmd_topic("port") == "model/auv/joint/port_joint/cmd_thrust"
+    assert topics.resolve_name(topics.thruster_cmd_topic("port"), "/") == "/model/auv/joint/port_joint/cmd_thrust"
+    assert topics.thruster_cmd_topic("fore_v", model="rexrov", pattern="{model}/thrusters/{thruster}/input") \
         == "rexrov/thrusters/fore_v/input"
-    assert am.thruster_cmd_topic("port", pattern="/model/{model}/{thruster}") == "/model/auv/port"  # absolute
-    topics = am.thruster_cmd_topics()
-    assert list(topics) == list(am.THRUSTER_NAMES) and len(set(topics.values())) == 6
+    assert topics.thruster_cmd_topic("port", pattern="/model/{model}/{thruster}") == "/model/auv/port"  # absolute
+    names = topics.thruster_cmd_topics()
+    assert list(names) == list(THRUSTER_NAMES) and len(set(names.values())) == 6
     with pytest.raises(ValueError):
-        am.thruster_cmd_topic("bad name")
+        topics.thruster_cmd_topic("bad name")
     with pytest.raises(ValueError, match="no {prefix}"):
-        am.thruster_cmd_topic("port", pattern="{prefix}/model/{model}/joint/{thruster}_joint/cmd_thrust")
+        topics.thruster_cmd_topic("port", pattern="{prefix}/model/{model}/joint/{thruster}_joint/cmd_thrust")
 
 
-@pytest.mark.parametrize("key", sorted(am.QOS_SETTINGS))
+@pytest.mark.parametrize("key", sorted(topics.QOS_SETTINGS))
 def test_qos_profiles_match_settings(key):
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, ReliabilityPolicy
 
-    s = am.qos_settings(key)
-    p = am.qos_profile(key)
+    s = qos.qos_settings(key)
+    p = qos.qos_profile(key)
     assert p.depth == s.depth
     assert p.history == {"keep_last": HistoryPolicy.KEEP_LAST, "keep_all": HistoryPolicy.KEEP_ALL}[s.history]
     assert p.reliability == {"reliable": ReliabilityPolicy.RELIABLE,
                              "best_effort": ReliabilityPolicy.BEST_EFFORT}[s.reliability]
     assert p.durability == {"volatile": DurabilityPolicy.VOLATILE,
                             "transient_local": DurabilityPolicy.TRANSIENT_LOCAL}[s.durability]
-    d = am.rosbag2_qos_dict(key)
+    d = qos.rosbag2_qos_dict(key)
     assert (d["history"], d["depth"], d["reliability"], d["durability"]) == (s.history, s.depth, s.reliability,
                                                                               s.durability)
 
@@ -154,22 +155,22 @@ def test_qos_profiles_match_settings(key):
 def test_named_profiles_match_ros_conventions():
     from rclpy.qos import DurabilityPolicy, ReliabilityPolicy, qos_profile_sensor_data
 
-    sd = am.qos_profile("sensor_data")
+    sd = qos.qos_profile("sensor_data")
     assert (sd.reliability, sd.durability, sd.depth) == (qos_profile_sensor_data.reliability,
                                                          qos_profile_sensor_data.durability,
                                                          qos_profile_sensor_data.depth)
-    assert am.qos_profile("latched").durability == DurabilityPolicy.TRANSIENT_LOCAL
-    assert am.qos_profile("lockstep").reliability == ReliabilityPolicy.RELIABLE
+    assert qos.qos_profile("latched").durability == DurabilityPolicy.TRANSIENT_LOCAL
+    assert qos.qos_profile("lockstep").reliability == ReliabilityPolicy.RELIABLE
     # rclpy's TimeSource subscribes /clock best-effort depth 1; a reliable publisher is compatible.
-    assert am.qos_profile("clock").depth == 1
+    assert qos.qos_profile("clock").depth == 1
     assert TOPICS["odom_true"].qos_key(realtime=True) == "sensor_data"
     assert TOPICS["reference_path"].qos_key(realtime=True) == "latched"
     with pytest.raises(KeyError):
-        am.qos_profile("fast")
+        qos.qos_profile("fast")
 
 
 def test_rosbags_qos_matches_rosbag2_dict():
     from rosbags.rosbag2.metadata import dump_qos_v9
 
-    for key in am.QOS_SETTINGS:
-        assert dump_qos_v9([am.rosbags_qos(key)]) == [am.rosbag2_qos_dict(key)]
+    for key in topics.QOS_SETTINGS:
+        assert dump_qos_v9([qos.rosbags_qos(key)]) == [qos.rosbag2_qos_dict(key)]
