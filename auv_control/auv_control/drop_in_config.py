@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import dataclasses
 import os
-from dataclasses import dataclass
 from pathlib import Path
 
 from auv_msgs_py.config_loading import ConfigError
@@ -73,11 +72,3 @@ def with_reference_choices(config: ControllerConfig, heading: str = "", velocity
                                   **({"velocity": velocity} if velocity else {}))
         sections[name] = dataclasses.replace(law, reference=ref)
     return dataclasses.replace(config, **sections)
-
-
-@dataclass(frozen=True)
-class DropInDesign:
-    """What a drop-in controller is designed from."""
-
-    vehicle: VehicleParams
-    controllers: ControllerConfig

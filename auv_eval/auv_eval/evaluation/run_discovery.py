@@ -35,10 +35,8 @@ class RunSource:
     scenario: str
     controller: str
     scenario_file: Path | None = None  # resolved scenario of this run (None: not found)
-    scenario_file_controller_matches: bool = True
     origin: dict[str, str] = field(default_factory=dict)  # {"scenario": "scenario.yaml", ...}
     label: str = ""  # unique display name (set by discover_runs)
-    metadata_custom: dict[str, Any] = field(default_factory=dict)
 
 
 def is_bag_dir(path: Path) -> bool:
@@ -115,7 +113,6 @@ def describe_run(bag: Path) -> RunSource:
     scenario: str | None = None
     controller: str | None = None
     scenario_file: Path | None = None
-    matches = True
     if own:
         scenario_file = own[0]
         scenario, controller = _scenario_identity(scenario_file)
@@ -129,7 +126,6 @@ def describe_run(bag: Path) -> RunSource:
             scenario, origin["scenario"] = up_name, str(upper)
         if scenario_file is None and up_name:
             scenario_file = upper
-            matches = controller is None or up_ctrl == controller
         if controller is None and up_ctrl:
             controller, origin["controller"] = up_ctrl, str(upper)
     if scenario is None and folder_ctrl and run_dir.parent.name:
@@ -144,7 +140,7 @@ def describe_run(bag: Path) -> RunSource:
         origin["controller"] = "bag name (unknown controller)"
     if scenario is None:
         scenario, origin["scenario"] = "unnamed", "none found"
-    return RunSource(bag, scenario, controller, scenario_file, matches, origin, metadata_custom=custom)
+    return RunSource(bag, scenario, controller, scenario_file, origin)
 
 
 def discover_runs(arguments: Iterable[str | os.PathLike[str]]) -> list[RunSource]:
