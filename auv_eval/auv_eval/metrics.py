@@ -20,6 +20,8 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from auv_msgs_py.frames import wrap_angle as wrap_to_pi  # (-pi, pi]: the suite's one angle wrap
+
 FloatArray = NDArray[np.float64]
 
 #: Axis names of eta, in order (MODEL.md conventions).
@@ -48,13 +50,6 @@ def _matrix(a: ArrayLike, cols: int, name: str) -> FloatArray:
     if arr.ndim != 2 or arr.shape[1] != cols:
         raise ValueError(f"{name} must have shape (n, {cols}), got {arr.shape}")
     return arr
-
-
-def wrap_to_pi(angle: ArrayLike) -> FloatArray:
-    """Wrap angles to (-pi, pi] (pi stays pi, -pi becomes pi)."""
-    a = np.asarray(angle, dtype=np.float64)
-    w = np.remainder(a + np.pi, 2.0 * np.pi) - np.pi
-    return np.where(w <= -np.pi, w + 2.0 * np.pi, w)
 
 
 def tracking_error(eta: ArrayLike, eta_ref: ArrayLike, wrap_angles: bool = True) -> FloatArray:

@@ -2,7 +2,7 @@
 
 MODEL.md section 3: the authors' waypoint generator, the paper's spiral and regulation schedule.
 """
-from .heading import authors_heading, tangent_heading, wrap_to_pi
+from .heading import authors_heading, tangent_heading
 from .reference import Reference
 from .setpoints import paper_initial_state, regulation_setpoints
 from .spiral import AUTHORS_SPIRAL_SPEED, paper_spiral, spiral_waypoints
@@ -18,5 +18,4 @@ __all__ = [
     "spiral_waypoints",
     "tangent_heading",
     "waypoint_trajectory",
-    "wrap_to_pi",
 ]

@@ -13,6 +13,8 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from auv_msgs_py.frames import wrap_angle
+
 FloatArray = NDArray[np.float64]
 
 
@@ -28,19 +30,12 @@ class HeadingLaw(Protocol):
     ) -> tuple[FloatArray, FloatArray, FloatArray]: ...
 
 
-def wrap_to_pi(angle: ArrayLike) -> FloatArray:
-    """Wrap angles to the half-open interval (-pi, pi] (so a heading of exactly pi stays pi)."""
-    a = np.asarray(angle, dtype=np.float64)
-    wrapped = np.mod(a + np.pi, 2.0 * np.pi) - np.pi  # in [-pi, pi)
-    return np.where(wrapped <= -np.pi, wrapped + 2.0 * np.pi, wrapped)
-
-
 def tangent_heading(dx_ds: ArrayLike, dy_ds: ArrayLike) -> FloatArray:
     """Path-tangent heading atan2(dy/ds, dx/ds), wrapped to (-pi, pi] (NED: psi from x toward y).
 
     Undefined where the horizontal derivative vanishes (a purely vertical path); atan2 then gives 0.
     """
-    return wrap_to_pi(np.arctan2(np.asarray(dy_ds, dtype=np.float64), np.asarray(dx_ds, dtype=np.float64)))
+    return wrap_angle(np.arctan2(np.asarray(dy_ds, dtype=np.float64), np.asarray(dx_ds, dtype=np.float64)))
 
 
 def tangent_heading_derivatives(
@@ -72,7 +67,7 @@ def authors_heading(x: ArrayLike, y: ArrayLike, center: tuple[float, float] = (2
     cx, cy = center
     a = cx - np.asarray(x, dtype=np.float64)
     b = np.asarray(y, dtype=np.float64) - cy
-    return wrap_to_pi(np.arctan2(a, b))
+    return wrap_angle(np.arctan2(a, b))
 
 
 def authors_heading_derivatives(
@@ -94,7 +89,7 @@ def authors_heading_derivatives(
     den = a * a + b * b
     num_s = b * a_ss - a * b_ss  # the a' b' terms cancel
     den_s = 2.0 * (a * a_s + b * b_s)
-    psi = wrap_to_pi(np.arctan2(a, b))
+    psi = wrap_angle(np.arctan2(a, b))
     psi_s = num / den
     psi_ss = (num_s * den - num * den_s) / (den * den)
     return psi, psi_s, psi_ss

@@ -11,7 +11,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .heading import wrap_to_pi
+from auv_msgs_py.frames import wrap_angle
 from .reference import NS_PER_S, Reference, seconds_from_ns, time_grid_ns
 
 FloatArray = NDArray[np.float64]
@@ -36,7 +36,7 @@ def _pose(value: ArrayLike, name: str) -> FloatArray:
     eta = np.array(value, dtype=np.float64)
     if eta.shape != (6,) or not np.all(np.isfinite(eta)):
         raise ValueError(f"{name} must be 6 finite numbers [x, y, z, phi, theta, psi], got {value!r}")
-    eta[3:] = wrap_to_pi(eta[3:])
+    eta[3:] = wrap_angle(eta[3:])
     return eta
 
 
