@@ -90,9 +90,9 @@ class RunRecord:
     def samples(self) -> int:
         return int(self.t_ns.shape[0])
 
-    @property
+    @cached_property
     def t(self) -> NDArray[np.float64]:
-        """Sample times (s) since t0_ns."""
+        """Sample times (s) since t0_ns (computed once: the figures read it per line)."""
         return (self.t_ns - self.t0_ns) * 1e-9
 
     @property
