@@ -28,7 +28,7 @@ import pytest
 
 import yaml
 
-from auv_eval.bags.compare import BagComparison, compare_bags
+from bag_compare import BagComparison, compare_bags
 from auv_eval.bags.opening import open_bag
 from auv_eval.bags.samples import TopicSamples, sample_report, sample_topic
 from auv_eval.experiment.scenario import read_resolved, scenario_path

@@ -1,5 +1,6 @@
 """Two bags compared topic by topic: payload bytes equal message by message, else the largest difference of
-the decoded numbers (DDS lockstep bag vs in-process bag)."""
+the decoded numbers (DDS lockstep bag vs in-process bag, tests/ros/test_launch_suite.py; a test helper,
+no product path compares bags)."""
 from __future__ import annotations
 
 import math
@@ -9,7 +10,7 @@ from typing import Iterable, Mapping
 
 from auv_msgs_py.cdr_layout import numbers
 
-from .reading import read_raw_messages
+from auv_eval.bags.reading import read_raw_messages
 
 
 def decoded_numbers(data: bytes, msgtype: str, skip: Iterable[str] = ()) -> list[float]:
