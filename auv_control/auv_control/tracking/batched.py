@@ -7,8 +7,8 @@ body_frame_error and the vehicle's generated model_wrench are the scalar functio
 evaluated with numpy's sin and cos (equal to math's on this platform; tests/sweep checks whole
 runs), products are stacked matmuls (one BLAS gemv per run, as auv_control.batched), and the
 allocator's saturated rows go through the scalar WrenchAllocator itself (rare, and its
-redistribution has a run-dependent shape). MRAFC's integral action ``K_xi`` (6x6), where the scalar
-law has one, enters as tau_c = tau_ff - K_xi xi + sum_j mu_j G_j zeta.
+redistribution has a run-dependent shape). The MRAFC uses the scalar's one product Y [z_m; z; xi]
+(its rule outputs, r, -z, the integral's -K_xi xi and -B^T P e).
 
 Why two forms (issue 13), measured in-process on 2 shared cores (CPU time, best of 3, paper_noise,
 10 s runs; bench-style ratios, the load moves the absolute numbers): run through this module and
@@ -218,10 +218,6 @@ class BatchedTrackingMrafc(BatchedTracking):
     #: From this bound on, ||L_j - I||_F^2 is computed as the scalar law does (below it, < 1 for sure).
     EXACT_CHECK_FROM = 0.5
 
-    def __init__(self, law: Any) -> None:
-        super().__init__(law)
-        self.K_xi = getattr(law, "K_xi", None)
-
     def _reset_law(self, b: int) -> None:
         law = self.law
         self.G = np.broadcast_to(law._G_star, (b,) + law._G_star.shape).copy()
@@ -244,28 +240,29 @@ class BatchedTrackingMrafc(BatchedTracking):
 
     def _feedback(self, z: np.ndarray, tau_ff: np.ndarray) -> np.ndarray:
         law, b = self.law, len(z)
-        e = z[:, 6:]
         if self.z_m is None:
-            self.z_m = e.copy()
+            self.z_m = z[:, 6:].copy()
         psi = self.x_meas[:, 5]
         mu = normalized_memberships(atan2_each(np.sin(psi), np.cos(psi)))  # mrafc.rule_weights
-        y = np.concatenate((matvec(law._W, self.z_m), -e), axis=1)  # [Am_1 z_m; ..; Am_n z_m; r; -z]
-        rules = matvec(vecmat(mu, self.G).reshape(b, 6, 18), y[:, -18:])  # eq. 34
-        self._y, self._mu, self._e = y, mu, e
-        if self.K_xi is None:
-            return rules + tau_ff
-        return (tau_ff - matvec(self.K_xi, z[:, :6])) + rules
+        # the scalar's one product Y [z_m; z; xi] = [Am_1 z_m; ..; Am_n z_m; r; -z; -K_xi xi; -B^T P e]
+        y = matvec(law._Y, np.concatenate((self.z_m, z[:, 6:], z[:, :6]), axis=1))
+        m = law._W.shape[0] - 6
+        tau_c = matvec(vecmat(mu, self.G).reshape(b, 6, 18), y[:, m:m + 18])  # eq. 34 on [r; -z]
+        tau_c += y[:, m + 18:m + 24]  # -K_xi xi
+        tau_c += tau_ff
+        self._y, self._mu, self._m = y, mu, m
+        return tau_c
 
     def _after_output(self, saturated: np.ndarray) -> None:
-        law, y, mu, b = self.law, self._y, self._mu, len(self._y)
-        zm_dot = vecmat(mu, y[:, :-18].reshape(b, law.n_rules, 12))  # eq. 33
+        law, y, mu, m, b = self.law, self._y, self._mu, self._m, len(self._y)
+        zm_dot = vecmat(mu, y[:, :m].reshape(b, law.n_rules, 12))  # eq. 33
         g = law.config.adaptation_gain
         w = G_dir = step_norm = None
         if g > 0.0 and not saturated.all():  # eq. 37-38
-            v = matvec(law._neg_BtP, self._e - self.z_m)
-            G_dir = (v[:, :, None] * y[:, None, -18:]).reshape(b, -1)
+            v, zeta = y[:, m + 24:], y[:, m:m + 18]
+            G_dir = (v[:, :, None] * zeta[:, None, :]).reshape(b, -1)
             w = np.where(saturated[:, None], 0.0, (g * self.sgn) * mu)
-            r = y[:, -18:-12]
+            r = zeta[:, :6]
             step_norm = np.sqrt(np.sum(v * v, axis=1) * np.sum(r * r, axis=1)) * (1.0 + 1e-12)
         self._pending = (zm_dot, w, G_dir, step_norm, ~saturated)
 
