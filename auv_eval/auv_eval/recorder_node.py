@@ -55,9 +55,9 @@ from rosbags.serde.errors import SerdeError
 from auv_msgs_py.cdr_layout import CanonicalBytes, leading_time_ns
 from auv_msgs_py.qos import qos_settings
 from auv_msgs_py.recording_layout import RecordingConfig
-from auv_msgs_py.ros_runtime.cdr_codecs import TfEncoder
+from auv_msgs_py.ros_runtime.cdr_codecs import ThrustArrayDecoder, TfEncoder, encode_float64
 from auv_msgs_py.ros_runtime.ros_arguments import refuse_undeclared
-from auv_msgs_py.topics import DEFAULT_NAMESPACE, TF_KEYS, TOPICS, TopicSpec, node_topics
+from auv_msgs_py.topics import DEFAULT_NAMESPACE, TF_KEYS, THRUSTER_NAMES, TOPICS, TopicSpec, node_topics
 
 from .bags.writer import DEFAULT_FLUSH_PERIOD_S, BagWriter, counts_path_for
 from .experiment.scenario import read_resolved
@@ -67,6 +67,8 @@ from .recording.sequence_pairing import SequencePairing
 
 #: Message types whose payload starts with a Time (header.stamp or Clock.clock).
 HEADERLESS_TYPES = frozenset({"std_msgs/msg/Float64MultiArray", "std_msgs/msg/Float64"})
+#: The per-thruster command records' type (written from the thrust vector).
+FLOAT64 = "std_msgs/msg/Float64"
 #: Stamped topics that, like /clock, the simulator publishes at the start of each step: references
 #: for the bag time of header-less messages (recording/clock_association.py).
 STEP_REFERENCE_KEYS = frozenset({"odom_true"})
@@ -171,6 +173,18 @@ class RecorderNode(Node):
         first = {"clock", *HEADERLESS_SIBLINGS.values()}
         order = sorted(topics, key=lambda n: topics[n].key not in first)
         self._entries: list[tuple[Any, Any, Callable[[bytes, Any], None]]] = []
+        # the per-thruster Float64 records are written from the thrust vector (thruster order), not taken
+        self._derived_cmd: list[str] = []
+        self._thrusts: ThrustArrayDecoder | None = None
+        if "thruster_forces" in recorded_keys:
+            for relative in [n for n in order if topics[n].key == "thruster_cmd_thrust"]:
+                spec = topics.pop(relative)
+                name = self.resolve_topic_name(relative)
+                self.writer.add_topic(name, spec.msg_type, spec.qos_key(realtime))
+                self._derived_cmd.append(name)
+            order = [n for n in order if n in topics]
+            self._thrusts = ThrustArrayDecoder(t.name for t in scenario.vehicle.thrusters) \
+                if scenario is not None else ThrustArrayDecoder(THRUSTER_NAMES)
         for relative in order:
             spec = topics[relative]
             sub = self.create_subscription(spec.msg_class(), relative, _unused_callback,
@@ -206,11 +220,23 @@ class RecorderNode(Node):
             for stamp, (topic, payload) in clock.add_clock(source, t):
                 writer.write(topic, stamp, payload)
 
+        derived = self._derived_cmd if spec.key == "thruster_forces" else []
+        thrusts = self._thrusts
+
+        def records(data: bytes) -> list[tuple[str, bytes]]:
+            """This message's (topic, canonical bytes), and with the thrust vector the per-thruster records."""
+            out = [(name, canonical(data, msg_type, name))]
+            if derived:
+                out += [(topic, canonical(encode_float64(value), FLOAT64, topic))
+                        for topic, value in zip(derived, thrusts.decode(data))]
+            return out
+
         def headerless(data: bytes, info: Any) -> None:
             writer.count_received(name)
-            for stamp, (topic, payload) in clock.add_item(info["source_timestamp"],
-                                                          (name, canonical(data, msg_type, name))):
-                writer.write(topic, stamp, payload)
+            source = info["source_timestamp"]
+            for record in records(data):
+                for stamp, (topic, payload) in clock.add_item(source, record):
+                    writer.write(topic, stamp, payload)
 
         pairing = self._pairing.get(HEADERLESS_SIBLINGS.get(spec.key, ""))
         unpaired = self._unpaired_topics
@@ -220,9 +246,10 @@ class RecorderNode(Node):
                 headerless(data, info)
                 return
             writer.count_received(name)
-            item = (info["source_timestamp"], name, canonical(data, msg_type, name))
-            for stamp, (_source, topic, payload) in pairing.add_item(info["publication_sequence_number"], item):
-                writer.write(topic, stamp, payload)
+            source, sequence = info["source_timestamp"], info["publication_sequence_number"]
+            for topic, payload in records(data):  # derived records: the same step, so the same number
+                for stamp, (_source, t, p) in pairing.add_item(sequence, (source, topic, payload)):
+                    writer.write(t, stamp, p)
             if pairing.overflowing:
                 self._give_up_pairing(pairing)
 

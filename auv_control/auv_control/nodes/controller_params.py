@@ -120,8 +120,8 @@ PARAMETERS: tuple[Param, ...] = (
     Param("thruster_topic_pattern", DEFAULT_THRUSTER_TOPIC_PATTERN,
           "per-thruster topic pattern ({model}, {thruster}; relative to the namespace)"),
     Param("model_name", DEFAULT_MODEL_NAME, "model name in the per-thruster topics"),
-    Param("publish_cmd_thrust", True, "per-thruster Float64 topics (with a scenario: only if its recording layout "
-                                      "has them)"),
+    Param("publish_cmd_thrust", True, "per-thruster Float64 topics (with a scenario: only if set explicitly; the "
+                                      "recorder writes them from thrusters/forces)"),
     Param("publish_internals", True, "the law's internal topics: reference model, memberships, adaptive-gain norms "
                                      "(with a scenario: only if its recording layout has them)"),
     Param("diagnostics_period", -1.0, "s between /diagnostics reports (0 = none; -1 = 1 s, none in lockstep "
@@ -277,8 +277,10 @@ def read_settings(node: Any) -> ControllerSettings:
     cmd_thrust, internals = v["publish_cmd_thrust"], v["publish_internals"]
     if scenario is not None:  # a suite run publishes what its recording layout records, at most
         keys = recording.topic_keys(internals_needed=dataclasses.replace(choice, name=name).heading_from_model)
-        cmd_thrust = cmd_thrust and "thruster_cmd_thrust" in keys
         internals = internals and INTERNAL_TOPIC_KEYS[0] in keys
+        # the recorder writes the per-thruster records from thrusters/forces (the same values): on DDS
+        # they would be six deliveries per step that no suite node reads; -p publish_cmd_thrust:=true opts in
+        cmd_thrust = cmd_thrust and "publish_cmd_thrust" in getattr(node, "_parameter_overrides", {})
     return ControllerSettings(
         common=common, vehicle=vehicle, law_config=law_config, controller=name, time_mode=mode,
         autostart=autostart, authors_mode=noise is not None and noise.mode == "authors",
