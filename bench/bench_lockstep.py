@@ -271,7 +271,8 @@ def graph_lockstep(sc: Path, controller: str, duration: float, work: Path) -> di
     cpu_us = {n: 1e6 * (_cpu_at(series, n, t1 if n != "recorder_node" else float("inf")) - _cpu_at(series, n, t0))
               / max(steps, 1) for n in names}
     return {"steps": steps, "seconds": seconds, "steps_per_s": steps / seconds, "realtime_factor": steps * dt / seconds,
-            "wall_total_s": wall_total, "messages": counts["total_received"], "cpu_us_per_step": cpu_us}
+            "wall_total_s": wall_total, "messages": counts["total_written"], "delivered": counts["total_received"],
+            "cpu_us_per_step": cpu_us}
 
 
 NODES = (("disturbance_node", ["-p", "use_sim_time:=true"]), ("noise_node", ["-p", "use_sim_time:=true"]),
@@ -545,7 +546,8 @@ def main() -> int:
                 print(f"full graph lockstep, recording layout {layout} ({args.scenario}/{args.controller}, profile "
                       f"{args.profile}, 200 Hz, {args.duration:g} s simulated, 6 processes incl. recorder):")
                 print(f"  {g['steps_per_s']:8.0f} steps/s  ({g['steps']} steps in {g['seconds']:.2f} s; "
-                      f"{g['messages']} messages recorded = {g['messages'] / (g['steps'] + 1):.1f} per step; "
+                      f"{g['messages']} messages recorded = {g['messages'] / (g['steps'] + 1):.1f} per step, "
+                      f"{g['delivered'] / (g['steps'] + 1):.1f} of them over DDS; "
                       f"launch total {g['wall_total_s']:.1f} s)")
                 print(f"  ratio to the ring bound ({bound:.0f} laps/s just before): {ratio:.2f}   (target >= 0.40)"
                       f"{'' if ratio >= 0.40 else '  BELOW TARGET'}")

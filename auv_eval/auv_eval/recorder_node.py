@@ -8,7 +8,11 @@ writer writes them) and stored with bag time = ``header.stamp``; ``Clock.clock``
 header-less Float64MultiArray / Float64 commands the stamp of the JointState thrust record their
 publisher sends with them, paired by DDS publication sequence number (recording/sequence_pairing.py),
 or without such a sibling the /clock value current when they were published, matched by DDS
-source timestamps to /clock and the true odometry (recording/clock_association.py). With the
+source timestamps to /clock and the true odometry (recording/clock_association.py). The
+per-thruster Float64 records (gz-style ``cmd_thrust`` topics, when the layout has them) are written
+from each thrusters/forces message, one per thruster with its value (the controller publishes the
+same values on both; a suite controller no longer sends them over DDS: six deliveries per step that
+no suite node reads), paired like the array. With the
 scenario's ``recording.tf`` on, /tf_static (once) and /tf (per sample) are written from each true
 odometry message (ros_runtime.cdr_codecs.TfEncoder: the bytes the simulator publishes where tf2_msgs
 exists; it is not among the ROS wheels on PyPI, so the recorder does not subscribe to them).

@@ -159,19 +159,22 @@ def test_lifecycle_publishes_nothing_until_activated_and_holds_between_evaluatio
     assert len(cp.thrusts) == 4  # inactive: nothing published
 
 
-@pytest.mark.parametrize("profile, recording, thrusters, internals", [
-    ("default", {"layout": "standard"}, 0, 0),
-    ("default", {"layout": "standard", "cmd_thrust": True, "internals": True}, 1, 1),
+@pytest.mark.parametrize("profile, recording, params, thrusters, internals", [
+    ("default", {"layout": "standard"}, {}, 0, 0),
+    # the recorder writes the per-thruster records from thrusters/forces: published only when asked for
+    ("default", {"layout": "standard", "cmd_thrust": True, "internals": True}, {}, 0, 1),
+    ("paper", {"layout": "paper"}, {"publish_cmd_thrust": True}, 1, 1),
     # the authors' heading at the reference model's position: the metrics need the internals
-    ("paper", {"layout": "standard"}, 0, 1),
+    ("paper", {"layout": "standard"}, {}, 0, 1),
 ])
 def test_a_suite_run_publishes_what_its_recording_layout_records(start_node, peer, scenario, profile: str, recording,
-                                                                 thrusters: int, internals: int) -> None:
-    """layout standard: no per-thruster topic and no internal topic is even created (the node's parameters
-    are on by default, as for the drop-in); the opt-in flags bring both back."""
+                                                                 params, thrusters: int, internals: int) -> None:
+    """layout standard: no internal topic is even created (the node's parameters are on by default, as
+    for the drop-in), the opt-in flag brings them back; the per-thruster topics only with an explicit
+    publish_cmd_thrust (a suite's recorder writes them from the thrust vector)."""
     sc = scenario(profile=profile, duration=2 * DT_NS * 1e-9,
                   edit=lambda d: (d["controller"].update(name="mrafc"), d.update(recording=recording)))
-    node = start_node(MODULE, scenario_file=sc, autostart=True)
+    node = start_node(MODULE, scenario_file=sc, autostart=True, **params)
     cp = ControllerPeer(peer)
     wait_readers(peer, cp.measured)
     wait_readers(peer, cp.reference)

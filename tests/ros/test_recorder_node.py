@@ -14,13 +14,14 @@ from typing import Any, Callable, Iterator
 
 import numpy as np
 import pytest
+from rclpy.serialization import serialize_message
 
 from auv_eval.bags.salvage import SalvageWarning, bag_is_closed, readable_bag
 from auv_eval.bags.samples import sample_report
 from auv_eval.bags.reading import read_raw_messages
 from auv_msgs_py import conversions as conv
 from auv_msgs_py.cdr import canonical_cdr
-from auv_msgs_py.topics import TOPICS
+from auv_msgs_py.topics import TOPICS, concrete_topics
 
 from ros_process_helpers import VENV_BIN, ros_env, wait_until
 
@@ -139,6 +140,13 @@ def test_sigterm_closes_the_bag_with_every_message_stamped_in_simulated_time(
     for topic, mtype in ((ODOM, "nav_msgs/msg/Odometry"), (FORCES, "std_msgs/msg/Float64MultiArray"),
                          (CLOCK, "rosgraph_msgs/msg/Clock")):
         assert [bytes(d) for d in raw[topic].datas] == [canonical_cdr(b, mtype) for b in publisher.sent[topic]]
+    # the per-thruster Float64 records, written from the thrust array (no one publishes them here)
+    cmd_topics = concrete_topics(keys=["thruster_cmd_thrust"])
+    for topic in cmd_topics:
+        assert raw[topic].timestamps == raw[FORCES].timestamps, topic
+        assert [bytes(d) for d in raw[topic].datas] == [
+            canonical_cdr(serialize_message(conv.thrust_to_float64(k * 1e-3)), "std_msgs/msg/Float64") for k in range(n)]
+    assert len(cmd_topics) == 6
     counts = (tmp_path / "bag_counts.json").read_text()
     assert '"closed_cleanly": true' in counts and f'"{ODOM}": {n}' in counts
 
