@@ -84,7 +84,7 @@ def _state(k: int) -> tuple[np.ndarray, np.ndarray]:
 
 def test_switch_at_run_time_starts_the_new_law_from_the_measured_state(start_node, peer, scenario) -> None:
     sc = scenario(duration=6 * DT_NS * 1e-9, edit=lambda d: d["controller"].update(name="lqr"))
-    node = start_node(MODULE, scenario_file=sc, autostart=True)
+    node = start_node(MODULE, scenario_file=sc, autostart=True, publish_cmd_thrust=True)
     cp = ControllerPeer(peer)
     wait_readers(peer, cp.measured)
     wait_readers(peer, cp.reference)
