@@ -170,7 +170,7 @@ class OdometrySample:
         self.values = values
 
     def problem(self, frame_id: str | None = None, child_frame_id: str | None = None) -> str | None:
-        """None if usable (conversions.odometry_problem's checks for the NED frames), else the reason."""
+        """None if usable (the expected frames, finite values, a non-zero quaternion), else the reason."""
         if frame_id is not None and self.frame_id != frame_id.encode():
             return f"frame_id {self.frame_id.decode(errors='replace')!r} is not the expected {frame_id!r}"
         if child_frame_id is not None and self.child_frame_id != child_frame_id.encode():
