@@ -17,6 +17,7 @@ baseline's to correct).
 from __future__ import annotations
 
 import math
+from operator import truediv
 from typing import Any
 
 import numpy as np
@@ -61,6 +62,9 @@ class TrackingMrac(TrackingController):
     - the step Theta + h gamma Proj(Theta, Phi (K e)^T) is Theta + Phi (h gamma K e)^T -
       Theta diag(h gamma c_i) with c_i the projection's scale of column i (0 inside the ball);
     - one product [K; A_m] z_m gives K z_m and the reference model's z_m'.
+    Phi, [K z_m; A_m z_m] and the outer product live in buffers written in place (a step reads what
+    the last one wrote before overwriting it): the elementwise arithmetic is numpy's, the same IEEE
+    operations in the same order as on floats, without building arrays from lists each step.
     """
 
     name = "mrac"
@@ -76,17 +80,22 @@ class TrackingMrac(TrackingController):
         self.regressor_scale = 1.0 / config.tracking.error_tolerances()
         self.theta_bound = self.adaptation.adaptive_share * self.envelope
         self._K_Am = np.vstack((self.K, self.A_m))
-        self._scale = self.regressor_scale.tolist()
         self._bound_sq = (self.theta_bound ** 2).tolist()
         self._ones = np.ones(19)
+        self._phi = np.ones(19)  # Phi = [z / z_tol; 1]: the head is written each step
+        self._phi_head, self._phi_column = self._phi[:18], self._phi[:, None]
+        self._products = np.empty(24)  # [K z_m; A_m z_m]
+        self._K_zm, self._zm_dot = self._products[:6], self._products[6:]
+        self._rate_ke, self._row, self._outer = np.empty((1, 6)), np.empty((1, 6)), np.empty((19, 6))
         self._reset_law()
 
     def _reset_law(self) -> None:
         self.Theta = np.zeros((19, 6))
         self._column_sq = [0.0] * 6  # ||theta_i||^2 of the current Theta
+        self._theta_norm = np.zeros(1)  # ||Theta||_F, the internal
         self._near_rim = False
         self.z_m: np.ndarray | None = None
-        self._pending: tuple[np.ndarray, tuple[list, list, list | None] | None] | None = None
+        self._pending: tuple[np.ndarray, list | None] | None = None  # (z_m', decay or None if frozen)
 
     def _integrate_law(self, h: float) -> None:
         if self._pending is None or self.z_m is None:
@@ -94,46 +103,52 @@ class TrackingMrac(TrackingController):
         zm_dot, step = self._pending
         self.z_m = self.z_m + h * zm_dot
         if step is not None:
-            phi, rate_ke, decay = step  # Theta' = Phi (gamma K e)^T - Theta diag(decay)
-            theta = self.Theta + np.dot(phi[:, None], np.array([[h * c for c in rate_ke]]))
+            decay = step[0]  # Theta' = Phi (gamma K e)^T - Theta diag(decay)
+            np.multiply(self._rate_ke, h, out=self._row)
+            theta = self.Theta + np.dot(self._phi_column, self._row, out=self._outer)
             if decay is not None:
                 theta -= self.Theta * [h * c for c in decay]
             sq = np.dot(self._ones, theta * theta).tolist()
-            peak = max([a / b for a, b in zip(sq, self._bound_sq)])  # max ||theta_i||^2 / bound_i^2
+            peak = max(map(truediv, sq, self._bound_sq))  # max ||theta_i||^2 / bound_i^2
             if peak > 1.0:
                 theta = clip_columns(theta, self.theta_bound)
                 sq = np.dot(self._ones, theta * theta).tolist()
             self.Theta, self._column_sq = theta, sq
+            self._theta_norm = np.array([math.sqrt(sum(sq))])
             # a column may be on the projection's rim ((1 + eps) ||theta_i||^2 > bound_i^2): a gate with
             # a margin, the exact test is _after_output's
             self._near_rim = peak * (1.0 + self.adaptation.projection_tolerance) > 1.0 - 1e-9
 
     def _feedback(self, z: list[float], tau_ff: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        z = np.array(z, dtype=float)
         if self.z_m is None:
-            self.z_m = np.array(z)
-        phi = np.array([a * b for a, b in zip(z, self._scale)] + [1.0])
-        kz = np.dot(self.K, z).tolist()
-        theta_phi = np.dot(phi, self.Theta).tolist()
-        self._step_inputs = (phi, kz, theta_phi)
-        tau_c = np.array([f + (-a - b) for f, a, b in zip(tau_ff.tolist(), kz, theta_phi)])
-        return tau_c, {"x_m": self.z_m, "Theta_norm": np.array([math.sqrt(sum(self._column_sq))])}
+            self.z_m = z
+        np.multiply(z, self.regressor_scale, out=self._phi_head)
+        self._kz = kz = np.dot(self.K, z)
+        self._theta_phi = theta_phi = np.dot(self._phi, self.Theta)
+        tau_c = np.negative(kz)  # tau_ff + (-K z - Theta^T Phi)
+        tau_c -= theta_phi
+        tau_c += tau_ff
+        return tau_c, {"x_m": self.z_m, "Theta_norm": self._theta_norm}
 
     def _after_output(self, saturated: bool) -> None:
-        phi, kz, theta_phi = self._step_inputs
-        products = np.dot(self._K_Am, self.z_m)  # [K z_m; A_m z_m]
+        np.dot(self._K_Am, self.z_m, out=self._products)
         step = None
         a = self.adaptation
         if not saturated and a.rate > 0.0:
-            ke = [p - q for p, q in zip(kz, products[:6].tolist())]  # K e, e = z - z_m
+            ke = self._kz - self._K_zm  # K e, e = z - z_m
             decay = None
-            eps = a.projection_tolerance
-            for i, (sq, b2) in enumerate(zip(self._column_sq, self._bound_sq) if self._near_rim else ()):
-                grad_dot_y = ke[i] * theta_phi[i]
-                f = ((1.0 + eps) * sq - b2) / (eps * b2)
-                if f > 0.0 and grad_dot_y > 0.0:  # outward on the projection's rim (smooth_projection)
-                    decay = decay or [0.0] * 6
-                    decay[i] = a.rate * f * grad_dot_y / max(sq, 1e-300)
+            if self._near_rim:
+                eps = a.projection_tolerance
+                for i, (sq, b2, k_e, t_p) in enumerate(zip(self._column_sq, self._bound_sq, ke.tolist(),
+                                                           self._theta_phi.tolist())):
+                    grad_dot_y = k_e * t_p
+                    f = ((1.0 + eps) * sq - b2) / (eps * b2)
+                    if f > 0.0 and grad_dot_y > 0.0:  # outward on the projection's rim (smooth_projection)
+                        decay = decay or [0.0] * 6
+                        decay[i] = a.rate * f * grad_dot_y / max(sq, 1e-300)
             if a.sigma > 0.0:
                 decay = [c + a.sigma for c in decay or [0.0] * 6]
-            step = (phi, [a.rate * c for c in ke], decay)
-        self._pending = (products[6:], step)
+            np.multiply(ke, a.rate, out=self._rate_ke)
+            step = (decay,)
+        self._pending = (self._zm_dot, step)
