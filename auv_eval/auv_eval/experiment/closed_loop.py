@@ -105,12 +105,11 @@ def _all_finite(v: Any) -> bool:
     if isinstance(v, np.ndarray):
         zeros = _ZEROS.get(v.shape)
         if zeros is not None:
-            return math.isfinite(np.dot(v, zeros))
+            return math.isfinite(v.dot(zeros))
     return bool(np.isfinite(np.asarray(v, dtype=float)).all())
 
 
 _ZEROS = {(12,): np.zeros(12), (6,): np.zeros(6)}
-_N_LOGS = 8  # the per-step logs before the controller's internals in a recorded row
 
 
 @contextlib.contextmanager
@@ -158,12 +157,16 @@ def run_closed_loop(plant: Any, controller: Any, reference: Any, x0: np.ndarray,
     if reset_controller:
         controller.reset(x)
     n = n_steps
-    # one preallocated row per step holds every log and the controller's internals (written with
-    # one concatenate); the named (n, ...) arrays are cut from it at the end
+    # one preallocated row per step holds the logs the step computes and the controller's internals
+    # (written with one concatenate); the named (n, ...) arrays are cut from it at the end. What the
+    # step does not compute is filled there in bulk: the reference samples, x_meas without a noise
+    # model (the state itself) and tau_ext without a disturbance (zeros)
     vehicle = getattr(plant, "vehicle", None)  # any thruster layout: the plant's thruster count
     n_thrusters = vehicle.allocation.count if vehicle is not None else 6
-    layout = [("x_true", 12), ("x_meas", 12), ("eta_ref", 6), ("nu_ref", 6), ("tau_c", 6), ("thrusts", n_thrusters),
-              ("tau", 6), ("tau_ext", 6)]
+    log_meas, log_ext = noise is not None, disturbance is not None
+    layout = [("x_true", 12), *([("x_meas", 12)] * log_meas), ("tau_c", 6), ("thrusts", n_thrusters), ("tau", 6),
+              *([("tau_ext", 6)] * log_ext)]
+    n_logs = len(layout)
     rows: np.ndarray | None = None
     internal_keys: list[str] = []
     internal_shapes: list[tuple[int, ...]] = []
@@ -181,22 +184,23 @@ def run_closed_loop(plant: Any, controller: Any, reference: Any, x0: np.ndarray,
     # inputs are checked here (the reference once, every state below), so the controller's own
     # per-call checks are skipped when it offers that (auv_control.Controller.update_checked)
     update = getattr(controller, "update_checked", None) or controller.update
-    check_feedback = noise is not None
     samples = list(zip(reference.eta, reference.nu))  # (eta_ref, nu_ref) row views; past the end the last is held
     last_sample = len(samples) - 1
+    clean = Measurement(x, None, None)  # a noise-free step's measurement: the state itself
+    finite = _all_finite(x)  # then plant_step's guard: its state is finite or all NaN, one entry decides
     # the loop allocates many short-lived objects and no reference cycles: the cyclic collector is
     # paused for it (about 3 % of a run) and restored afterwards
     with _paused_collector(), np.errstate(over="ignore", invalid="ignore"):
         for k in range(n):
-            if not _all_finite(x):
+            if not finite:
                 diverged_at = k
                 break
-            if wire is None:
+            if noise is None:
+                clean.x_feedback = x if wire is None else wire.feedback(x)
+                m, x_published = clean, x
+            elif wire is None:
                 m = measure(noise, k, x, noise_mode, last_meas)
                 x_published = m.x_feedback
-            elif noise is None:
-                m = Measurement(wire.feedback(x), None, None)
-                x_published = x
             else:  # the noise injector measures the true state it decoded
                 seen = wire.true_for_noise(x)
                 if noise_mode == "sensor":
@@ -206,7 +210,7 @@ def run_closed_loop(plant: Any, controller: Any, reference: Any, x0: np.ndarray,
                     heading_xy = measure(noise, k, seen, noise_mode, None).heading_xy
                     m = Measurement(wire.feedback(x), heading_xy, measure(noise, k, x, noise_mode, None).attitude_for_model)
                     x_published = x
-            if check_feedback and not _all_finite(m.x_feedback):
+            if log_meas and not _all_finite(m.x_feedback):
                 raise ValueError(f"the noise model gave a non-finite measurement at step {k}")
             if estimator is not None:
                 x_hat = estimator.estimate(m.x_feedback, thrusts_applied)
@@ -232,7 +236,8 @@ def run_closed_loop(plant: Any, controller: Any, reference: Any, x0: np.ndarray,
                 layout += [(key, math.prod(shape)) for key, shape in zip(internal_keys, internal_shapes)]
                 rows = np.empty((n, sum(size for _, size in layout)))  # rows[:done] are all written
                 pick_internals = _picker(internal_keys)
-            parts = (x, x_published, eta_ref, nu_ref, tau_c, out.thrusts, out.tau, tau_ext, *pick_internals(values))
+            parts = (x, *((x_published,) * log_meas), tau_c, out.thrusts, out.tau, *((tau_ext,) * log_ext),
+                     *pick_internals(values))
             try:
                 np.concatenate(parts, out=rows[k])
             except ValueError:  # an internal that is not a vector
@@ -240,21 +245,25 @@ def run_closed_loop(plant: Any, controller: Any, reference: Any, x0: np.ndarray,
             if on_step is not None:
                 on_step(k, k * dt_ns, x, eta_ref, nu_ref, out.thrusts)
             x = plant_step(plant, x, out.thrusts, dt_step, tau_ext, m.attitude_for_model)
+            finite = not math.isnan(x[0])
             thrusts_applied = out.thrusts
             if on_progress is not None and (k % 1000 == 0 or k == n - 1):
                 on_progress(k, n)
     done = n if diverged_at is None else diverged_at
     t_log = (np.arange(done, dtype=np.int64) * dt_ns) * 1e-9  # step_time(k, dt_ns) for every k
-    logs: dict[str, np.ndarray] = {}
+    held = np.minimum(np.arange(done), last_sample)
+    logs: dict[str, np.ndarray] = {"eta_ref": np.asarray(reference.eta)[held], "nu_ref": np.asarray(reference.nu)[held]}
     internals: dict[str, np.ndarray] = {}
     start = 0
     for i, (key, size) in enumerate(layout):
         block = np.zeros((done, size)) if rows is None else np.array(rows[:done, start:start + size])
         start += size
-        if i < _N_LOGS:
+        if i < n_logs:
             logs[key] = block
         else:
-            internals[key] = block.reshape((done,) + internal_shapes[i - _N_LOGS])
+            internals[key] = block.reshape((done,) + internal_shapes[i - n_logs])
+    logs.setdefault("x_meas", np.array(logs["x_true"]))
+    logs.setdefault("tau_ext", np.zeros((done, 6)))
     if estimator is not None:
         logs.update(x_est=est_x[:done], est_covariance=est_cov[:done])
     return ClosedLoopResult(t=t_log, internals=internals, x_final=x, noise_mode=noise_mode,
