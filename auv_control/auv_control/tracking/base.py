@@ -77,8 +77,8 @@ class TrackingController(Controller):
         h = self.clock.step(t)
         if self._pending_e1 is not None and h > 0.0:
             if not self.saturated:  # conditional integration: no windup against a saturated thruster
-                self.xi = [c if d > c else (-c if d < -c else d)  # min(max(d, -c), c), fewer calls
-                           for d, c in zip([a + h * b for a, b in zip(self.xi, self._pending_e1)], self.xi_limit)]
+                self.xi = [c if (d := a + h * b) > c else (-c if d < -c else d)  # min(max(d, -c), c), fewer calls
+                           for a, b, c in zip(self.xi, self._pending_e1, self.xi_limit)]
             self._integrate_law(h)
         eta_r, nu_r = self._reference(eta_ref, nu_ref, heading_xy)
         e, nu_d = body_frame_error(x_meas.tolist(), eta_r, nu_r)

@@ -126,9 +126,7 @@ class TrackingMrac(TrackingController):
         np.multiply(z, self.regressor_scale, out=self._phi_head)
         self._kz = kz = np.dot(self.K, z)
         self._theta_phi = theta_phi = np.dot(self._phi, self.Theta)
-        tau_c = np.negative(kz)  # tau_ff + (-K z - Theta^T Phi)
-        tau_c -= theta_phi
-        tau_c += tau_ff
+        tau_c = tau_ff - (kz + theta_phi)  # tau_ff + (-K z - Theta^T Phi): -a - b is -(a + b) in IEEE arithmetic
         return tau_c, {"x_m": self.z_m, "Theta_norm": self._theta_norm}
 
     def _after_output(self, saturated: bool) -> None:
