@@ -152,3 +152,19 @@ def test_update_checked_is_update_without_the_checks(vehicle):
                 np.testing.assert_array_equal(getattr(oa, field), getattr(ob, field), err_msg=f"{name} {field}")
         with pytest.raises(ValueError, match="NaN or inf"):
             a.update(1.0, np.full(12, np.nan), ref.eta[0], ref.nu[0])
+
+
+def test_logs_filled_in_bulk_are_what_each_step_saw(vehicle):
+    """Without noise and disturbance the runner fills x_meas (the state), tau_ext (zeros) and the
+    reference samples (held past the end) after the loop: they must be what each step used."""
+    ref = paper_spiral(tf=0.5)
+    n = len(ref.t) + 20  # past the reference's end the last sample is held
+    seen = []
+    res = run_closed_loop(Plant(vehicle, "rk4"), make_controller("lqr", vehicle), ref, paper_initial_state(), 0.005, n,
+                          on_step=lambda k, t, x, eta, nu, f: seen.append((eta.copy(), nu.copy())))
+    np.testing.assert_array_equal(res.x_meas, res.x_true)
+    np.testing.assert_array_equal(res.tau_ext, np.zeros((n, 6)))
+    np.testing.assert_array_equal(res.eta_ref, [eta for eta, _ in seen])
+    np.testing.assert_array_equal(res.nu_ref, [nu for _, nu in seen])
+    np.testing.assert_array_equal(res.eta_ref[-1], ref.eta[-1])
+    assert res.x_meas is not res.x_true  # its own copy
