@@ -249,14 +249,22 @@ def build_relative_state_derivative(model: WrenchModel, rigid_body_mass: np.ndar
     return _finish_state_derivative(lines, forces, total_mass_inverse)
 
 
-def build_rk4_step(model: WrenchModel, total_mass_inverse: np.ndarray) -> Callable[[list, list, float, Any], list]:
+def build_rk4_step(model: WrenchModel, total_mass_inverse: np.ndarray, matrix: np.ndarray | None = None,
+                   limits: Sequence[float] | None = None) -> Callable[..., list]:
     """Generate (s, tau, dt, att) -> auv_sim.integrators.rk4_step(state_derivative, s, tau, dt, att)
     as one straight-line function: the four stages with the derivative inlined, the same operations
     in the same order, so the result is bit for bit that of rk4_step (tests/sim checks it). Measured
-    on the paper AUV: 7.4 us a step against 10.6 us for four derivative calls and the stage lists."""
+    on the paper AUV: 7.4 us a step against 10.6 us for four derivative calls and the stage lists.
+    With an allocation ``matrix`` and ``limits`` it is (s, f, ext, dt, att): tau = T clip(f) (+ ext
+    when not None) first, as build_thrust_wrench and Plant add them (one call less a step)."""
     state = [f"s{i}" for i in range(12)]
-    lines = ["def rk4_step(s, tau, dt, att):", f"    {', '.join(state)} = s", "    tau0, tau1, tau2, tau3, tau4, tau5 = tau",
-             "    hdt = 0.5 * dt", "    sixth = dt / 6.0"]
+    if matrix is None:
+        lines = ["def rk4_step(s, tau, dt, att):", "    tau0, tau1, tau2, tau3, tau4, tau5 = tau"]
+    else:
+        clip, rows = _thrust_lines(matrix, limits)
+        lines = ["def rk4_step(s, f, ext, dt, att):"] + clip + [f"    tau{i} = {row}" for i, row in enumerate(rows)]
+        lines += ["    if ext is not None:"] + [f"        tau{i} = tau{i} + ext[{i}]" for i in range(6)]
+    lines += [f"    {', '.join(state)} = s", "    hdt = 0.5 * dt", "    sixth = dt / 6.0"]
     inputs = state
     for stage in range(1, 5):
         lines.append(f"    # stage {stage}")
@@ -292,12 +300,16 @@ def build_model_wrench(model: WrenchModel) -> ModelWrench:
 
 def build_thrust_wrench(matrix: np.ndarray, limits: Sequence[float]) -> ThrustWrench:
     """Generate tau = T clip(f, -limits, limits) for a 6 x n allocation matrix (MODEL.md section 2)."""
-    n = matrix.shape[1]
-    lines = ["def thrust_wrench(f):"]
-    for j in range(n):
+    clip, rows = _thrust_lines(matrix, limits)
+    return _compile("\n".join(["def thrust_wrench(f):"] + clip + ["    return [" + ", ".join(rows) + "]"]) + "\n",
+                    "thrust_wrench")
+
+
+def _thrust_lines(matrix: np.ndarray, limits: Sequence[float]) -> tuple[list[str], list[str]]:
+    """(lines clipping f[j] into t_j, the six expressions of T t) for a 6 x n allocation matrix."""
+    lines = []
+    for j in range(matrix.shape[1]):
         lim = float(limits[j])
         lines.append(f"    t{j} = f[{j}]")
         lines.append(f"    t{j} = {lim!r} if t{j} > {lim!r} else ({-lim!r} if t{j} < {-lim!r} else t{j})")
-    rows = [linear_form(matrix[i], [f"t{j}" for j in range(n)]) for i in range(6)]
-    lines.append("    return [" + ", ".join(rows) + "]")
-    return _compile("\n".join(lines) + "\n", "thrust_wrench")
+    return lines, [linear_form(matrix[i], [f"t{j}" for j in range(matrix.shape[1])]) for i in range(6)]

@@ -35,8 +35,10 @@ class Plant:
         self._thrust_wrench: ThrustWrench = build_thrust_wrench(alloc.matrix, alloc.limits)
         self._n_thrusters: int = alloc.count
         # (s, tau, dt, att) -> next state; RK4 as one generated function (the same arithmetic, faster)
-        self._advance = (build_rk4_step(vehicle.wrench_model, vehicle.M_inv) if integrator == "rk4"
-                         else functools.partial(advance, vehicle._state_derivative))
+        # that also applies the thrusts: (s, f, ext, dt, att)
+        self._advance = functools.partial(advance, vehicle._state_derivative)
+        self._fused_rk4 = (build_rk4_step(vehicle.wrench_model, vehicle.M_inv, alloc.matrix, alloc.limits)
+                           if integrator == "rk4" else None)
 
     def __repr__(self) -> str:
         return f"Plant({self.vehicle!r}, integrator={self.integrator!r})"
@@ -63,9 +65,11 @@ class Plant:
         if not dt > 0.0:
             raise ValueError(f"dt must be > 0, got {dt!r}")
         s = _as_list(x, 12, "x")
-        tau = self._total_wrench(thrusts, tau_ext)
         att = None if attitude_for_model is None else _as_list(attitude_for_model, 3, "attitude_for_model")
-        return np.array(self._advance(s, tau, float(dt), att))
+        if self._fused_rk4 is not None:
+            ext = None if tau_ext is None else _as_list(tau_ext, 6, "tau_ext")
+            return np.array(self._fused_rk4(s, _as_list(thrusts, self._n_thrusters, "thrusts"), ext, float(dt), att))
+        return np.array(self._advance(s, self._total_wrench(thrusts, tau_ext), float(dt), att))
 
     def _total_wrench(self, thrusts: ArrayLike, tau_ext: Optional[ArrayLike]) -> list[float]:
         tau = self._thrust_wrench(_as_list(thrusts, self._n_thrusters, "thrusts"))

@@ -194,3 +194,28 @@ def test_fused_rk4_step_is_the_integrators_rk4_bit_for_bit() -> None:
             tau = (rng.standard_normal(6) * 5).tolist()
             att = None if i % 2 else (rng.standard_normal(3) * 0.3).tolist()
             assert fused(s, tau, 0.005, att) == rk4_step(v._state_derivative, s, tau, 0.005, att)
+
+
+def test_rk4_step_with_the_thrusts_is_thrust_wrench_then_rk4_bit_for_bit() -> None:
+    """build_rk4_step with an allocation (what Plant.step runs): tau = T clip(f) (+ ext) first, then
+    the same step, bit for bit, on both vehicles (unequal limits on the ROV), with thrusts beyond
+    their limits and with and without an external wrench."""
+    from auv_sim.fast_dynamics import build_rk4_step, build_thrust_wrench
+    from auv_sim.integrators import rk4_step
+
+    rng = np.random.default_rng(9)
+    rov = Vehicle.from_yaml(paper_auv_config_path().parent / "bluerov2_heavy.yaml")
+    for v in (Vehicle.paper_auv(), rov):
+        a = v.allocation
+        limits = np.asarray(a.limits) * np.linspace(0.5, 1.5, a.count)  # every thruster its own limit
+        fused = build_rk4_step(v.wrench_model, v.M_inv, a.matrix, limits)
+        wrench = build_thrust_wrench(a.matrix, limits)
+        clipped = 0
+        for i in range(300):
+            s = (rng.standard_normal(12) * [3, 3, 3, 0.5, 0.5, 3, 1, 1, 1, 0.5, 0.5, 0.5]).tolist()
+            f = (rng.standard_normal(a.count) * limits * 1.5).tolist()
+            ext = None if i % 3 == 0 else (rng.standard_normal(6) * 5).tolist()
+            tau = wrench(f) if ext is None else [p + q for p, q in zip(wrench(f), ext)]
+            assert fused(s, f, ext, 0.005, None) == rk4_step(v._state_derivative, s, tau, 0.005, None)
+            clipped += any(abs(x) > lim for x, lim in zip(f, limits))
+        assert 100 < clipped < 300  # clipped and free thrusts both ran
