@@ -235,10 +235,10 @@ def mrafc(vehicle: Vehicle):
 
 
 def closed_loop_position_rms(vehicle: Vehicle, reference, gain: float, seed: int, n_steps: int,
-                             estimator: Optional[EstimatorConfig], start: int = 0) -> tuple[np.ndarray, VehicleEkf | None]:
+                             estimator: Optional[EstimatorConfig], start: int = 0) -> tuple[np.ndarray, VehicleEkf | None, np.ndarray]:
     """Per-axis position RMS (x, y, z) over steps start..n_steps-1 of MRAFC on ``reference`` with the
     paper's sensor noise of ``gain``, the controller fed the noisy measurement or (``estimator``)
-    the EKF's estimate."""
+    the EKF's estimate; also the EKF and the run's position-error log (n_steps, 3)."""
     noise = PaperSensorNoise(PaperNoiseConfig(gain=gain, seed=seed))
     plant = Plant(vehicle, "rk4")
     controller = mrafc(vehicle)
@@ -265,7 +265,7 @@ def closed_loop_position_rms(vehicle: Vehicle, reference, gain: float, seed: int
         x = plant.step(x, out.thrusts, DT)
         if ekf is not None:
             ekf.predict(out.thrusts, DT)
-    return np.sqrt(np.mean(err[start:] ** 2, axis=0)), ekf
+    return np.sqrt(np.mean(err[start:] ** 2, axis=0)), ekf, err
 
 
 @pytest.fixture(scope="module")
@@ -278,17 +278,23 @@ def test_estimator_brings_the_closed_loop_within_the_target(paper_auv: Vehicle, 
                                                             target: float) -> None:
     """30 s of the spiral, two seeds, RMS over 10-30 s (past the start-up transient, which alone
     is ~0.05 m on x over a 30 s run and is diluted over the full 125 s): with the estimator every
-    axis is within the issue's target and far better than with the raw measurement. Rejected
+    axis is within the issue's target, and the error the noise adds to the noise-free run (the
+    RMS of the difference of the two position-error logs) is less than half the raw
+    measurement's. The difference, not the RMS itself: the MRAFC's integral action leaves a
+    deterministic error of ~0.015 m on x in this window that no estimator can remove. Rejected
     samples are only those whose noise draw wraps the measured angles past +-pi (|n| > ~3 rad,
     about 0.3 % of the draws at k = 1): their angles disagree with the positions by 2 pi."""
     n, start = 6000, 2000
+    _, _, noise_free = closed_loop_position_rms(paper_auv, spiral, 0.0, 0, n, None, start)
     for seed in (0, 1):
         cfg = EstimatorConfig.from_sensor_noise(PaperSensorNoise(PaperNoiseConfig(gain=gain, seed=seed)))
-        raw, _ = closed_loop_position_rms(paper_auv, spiral, gain, seed, n, None, start)
-        est, ekf = closed_loop_position_rms(paper_auv, spiral, gain, seed, n, cfg, start)
+        raw, _, raw_err = closed_loop_position_rms(paper_auv, spiral, gain, seed, n, None, start)
+        est, ekf, est_err = closed_loop_position_rms(paper_auv, spiral, gain, seed, n, cfg, start)
         assert ekf is not None and ekf.pose_counts.accepted + ekf.pose_counts.gated == n - 1
         assert ekf.pose_counts.non_finite == 0 and ekf.pose_counts.gated <= (0 if gain < 0.5 else n // 200)
         assert np.all(est <= target), (gain, seed, est)
-        assert np.all(est < 0.5 * raw), (gain, seed, est, raw)
+        added = {name: np.sqrt(np.mean((log[start:] - noise_free[start:]) ** 2, axis=0))
+                 for name, log in (("raw", raw_err), ("estimator", est_err))}
+        assert np.all(added["estimator"] < 0.5 * added["raw"]), (gain, seed, added)
         if gain >= 1.0:
             assert np.all(raw > target), (gain, seed, raw)  # the raw measurement misses the target
