@@ -12,16 +12,10 @@ from typing import Any, Callable
 import pytest
 import yaml
 
-REPO = Path(__file__).resolve().parents[2]
-PACKAGES = ("auv_msgs_py", "auv_sim", "auv_guidance", "auv_control", "auv_eval")
+from cli_env import REPO, cli_env
+
 _CACHE = tempfile.mkdtemp(prefix="auv_mrafc_sweep_lmi_cache_")
 os.environ.setdefault("AUV_MRAFC_CACHE_DIR", _CACHE)
-
-
-def _cli_env() -> dict[str, str]:
-    env = {k: v for k, v in os.environ.items() if k != "_ROS_WHEELS_BOOTSTRAP_COMPLETE"}
-    env["PYTHONPATH"] = os.pathsep.join(str(REPO / p) for p in PACKAGES)
-    return env
 
 
 @pytest.fixture()
@@ -30,7 +24,7 @@ def run_cli() -> Callable[..., subprocess.CompletedProcess[str]]:
 
     def run(*args: str) -> subprocess.CompletedProcess[str]:
         return subprocess.run([sys.executable, "-m", "auv_eval.experiment.cli", *args], capture_output=True,
-                              text=True, env=_cli_env(), cwd=str(REPO), timeout=900)
+                              text=True, env=cli_env(), cwd=str(REPO), timeout=900)
 
     return run
 

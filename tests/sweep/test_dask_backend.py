@@ -12,7 +12,7 @@ from typing import Any, Callable
 
 import pytest
 
-from conftest import REPO, _cli_env
+from cli_env import REPO, cli_env
 
 pytest.importorskip("distributed")
 
@@ -75,10 +75,10 @@ def test_without_dask_the_pool_works_and_a_dask_scheduler_is_one_line(tmp_path: 
             "from auv_eval.experiment.cli import main; sys.exit(main(sys.argv[1:]))")
     base = [sys.executable, "-c", code, "sweep", "--scenario", "paper_ideal", "--controller", "lqr", "--profile",
             "paper", "--duration", "0.5", "--jobs", "1", "--quiet"]
-    ok = subprocess.run(base + ["--out", str(tmp_path / "ok")], capture_output=True, text=True, env=_cli_env(),
+    ok = subprocess.run(base + ["--out", str(tmp_path / "ok")], capture_output=True, text=True, env=cli_env(),
                         cwd=str(REPO), timeout=300)
     assert ok.returncode == 0, ok.stderr
     assert (tmp_path / "ok" / "sweep.csv").is_file()
     bad = subprocess.run(base + ["--scheduler", "local", "--out", str(tmp_path / "bad")], capture_output=True,
-                         text=True, env=_cli_env(), cwd=str(REPO), timeout=300)
+                         text=True, env=cli_env(), cwd=str(REPO), timeout=300)
     assert "needs dask.distributed" in _one_line_error(bad)
