@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
 """Regenerate docs/robustness.md and its figures docs/robustness/*.png (issue 12 item 4): every law
 on every scenario of the fair_comparison suite over the same seeds, the MRAC and MRAFC with their
-adaptation on and off, and the stability limits over the noise level and the plant mismatch level
-(definitions in auv_eval/config/sweeps/: fair_comparison, robust_noise_limits, robust_mismatch_limits).
+adaptation on and off, every law with the state estimator on and off where the profile turns it on,
+and the stability limits over the noise level, the navigation-noise scale and the plant mismatch level
+(definitions in auv_eval/config/sweeps/: fair_comparison, robust_noise_limits, navigation_noise_limits,
+robust_mismatch_limits).
 
 Run: .venv/bin/python scripts/make_robustness_report.py [--seeds N] [--duration S] [--noise-levels a,b]
        [--jobs N] [--scheduler processes|local|ADDRESS] [--sweeps DIR] [--reuse] [--out docs]
@@ -24,6 +26,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from auv_eval.sweeps.cli_arguments import level_list
+from auv_eval.experiment.scenario import Overrides, resolve_scenario
 from auv_eval.sweeps.definition import SweepSpec, load_sweep_definition, load_sweep_suite
 from auv_eval.sweeps.runner import run_sweep
 from auv_eval.sweeps.sweep_plots import COLORS, _pyplot, stability_overview
@@ -31,9 +34,13 @@ from auv_eval.sweeps.sweep_report import definitions, sweep_document
 from auv_msgs_py.config_loading import ConfigError
 
 SUITE = "fair_comparison"
-LIMITS = {"robust_noise_limits": "noise level k", "robust_mismatch_limits": "plant mismatch level"}
+LIMITS = {"robust_noise_limits": "noise level k", "navigation_noise_limits": "navigation-noise scale",
+          "robust_mismatch_limits": "plant mismatch level"}
 ADAPTIVE = ("mrac", "mrafc")
 Doc = dict[str, Any]
+#: One fair_comparison scenario: (name, adaptation-on doc, adaptation-off doc, estimator-off doc or None);
+#: a str in place of a doc says why that sweep did not run.
+Fair = tuple[str, "Doc | str", "Doc | str", "Doc | str | None"]
 
 
 # ------------------------------------------------------------------------------------ running
@@ -52,15 +59,26 @@ def run_or_read(label: str, spec: SweepSpec, where: Path, args: argparse.Namespa
     return sweep_document(outcome)
 
 
-def run_all(args: argparse.Namespace) -> tuple[list[tuple[str, Doc | str, Doc | str]], dict[str, tuple[Doc | str, Doc | str]]]:
-    """([(scenario, adaptation-on doc, off doc)], {limit definition: (on doc, off doc)})."""
+def uses_estimator(spec: SweepSpec) -> bool:
+    """True when the profile turns the state estimator on for this scenario (its noise reaches the feedback)."""
+    return resolve_scenario(spec.scenario, spec.profile, Overrides(duration=spec.duration), warn=lambda _: None
+                            ).estimator.enabled
+
+
+def run_all(args: argparse.Namespace) -> tuple[list[Fair], dict[str, tuple[Doc | str, Doc | str]]]:
+    """([(scenario, adaptation-on doc, adaptation-off doc, estimator-off doc or None)],
+    {limit definition: (on doc, off doc)})."""
     over = {"seeds": args.seeds, "duration": args.duration}
     root = Path(args.sweeps)
     fair = []
     for spec in load_sweep_suite(SUITE, **over):
+        label = f"{SUITE} {spec.scenario}"
         off = load_sweep_suite(SUITE, **over, scenario=spec.scenario, adaptation="off", controllers=list(ADAPTIVE))[0]
-        fair.append((spec.scenario, run_or_read(f"{SUITE} {spec.scenario}", spec, root / "fair" / "on" / spec.scenario, args),
-                     run_or_read(f"{SUITE} {spec.scenario}", off, root / "fair" / "off" / spec.scenario, args)))
+        raw = load_sweep_suite(SUITE, **over, scenario=spec.scenario, estimator="off")[0]
+        fair.append((spec.scenario, run_or_read(label, spec, root / "fair" / "on" / spec.scenario, args),
+                     run_or_read(label, off, root / "fair" / "off" / spec.scenario, args),
+                     run_or_read(label, raw, root / "fair" / "estimator_off" / spec.scenario, args)
+                     if uses_estimator(spec) else None))
     limits = {}
     for name in LIMITS:
         levels = {"noise_levels": args.noise_levels} if name == "robust_noise_limits" else {}
@@ -125,18 +143,18 @@ def reading_row(scenario: str, law: str, doc: Doc, ideal: Doc | None) -> str:
     return "; ".join(words)
 
 
-def reading_adaptation(change: tuple[float, float, int] | None, on: float) -> str:
-    """Helps / hurts / no difference, from the paired change of the position RMS (off - on) over the
-    seeds: measurable when beyond 2 standard errors and at least 1 % (one deterministic run: 1 %)."""
+def reading_paired(change: tuple[float, float, int] | None, on: float, what: str = "adaptation") -> str:
+    """Helps / hurts / no difference of ``what``, from the paired change of the position RMS (off - on)
+    over the seeds: measurable when beyond 2 standard errors and at least 1 % (one deterministic run: 1 %)."""
     if change is None or not on:
         return "no paired runs"
     mean, se, n = change
-    pct = 100.0 * -mean / (on + mean)  # error with adaptation vs without, %
+    pct = 100.0 * -mean / (on + mean)  # error with it vs without, %
     basis = "one deterministic run" if n == 1 else f"paired over {n} seeds"
     if abs(pct) < 1.0 or (n > 1 and abs(mean) <= 2.0 * se):
-        return f"no measurable difference ({pct:+.2f} % with adaptation, {basis})"
+        return f"no measurable difference ({pct:+.2f} % with the {what}, {basis})"
     sig = "" if n == 1 else f", {abs(mean) / se if se else math.inf:.1f} standard errors"
-    return f"adaptation {'helps' if pct < 0 else 'hurts'}: {pct:+.2g} % with it ({basis}{sig})"
+    return f"the {what} {'helps' if pct < 0 else 'hurts'}: {pct:+.2g} % with it ({basis}{sig})"
 
 
 def reading_limit(lim: dict[str, Any], doc: Doc, axis: str) -> str:
@@ -154,11 +172,11 @@ def not_run(docs: list[Doc | str]) -> list[str]:
     return sorted({d for d in docs if isinstance(d, str)})
 
 
-def scenario_table(fair: list[tuple[str, Doc | str, Doc | str]]) -> list[str]:
-    ideal = next((on for s, on, _ in fair if s == "paper_ideal" and not isinstance(on, str)), None)
+def scenario_table(fair: list[Fair]) -> list[str]:
+    ideal = next((on for s, on, *_ in fair if s == "paper_ideal" and not isinstance(on, str)), None)
     lines = ["| scenario | law | n | lost | position RMS (m), mean ± std | median | median RMS x / y / z (m) | "
              "sat % | reading |", "|---|---|---|---|---|---|---|---|---|"]
-    for scenario, on, _ in fair:
+    for scenario, on, *_ in fair:
         if isinstance(on, str):
             continue
         for law in on["sweep"]["controllers"]:
@@ -172,15 +190,31 @@ def scenario_table(fair: list[tuple[str, Doc | str, Doc | str]]) -> list[str]:
     return lines
 
 
-def adaptation_table(fair: list[tuple[str, Doc | str, Doc | str]]) -> list[str]:
+def adaptation_table(fair: list[Fair]) -> list[str]:
     lines = ["| scenario | law | adaptation on: mean ± std (m) | off: mean ± std (m) | reading |", "|---|---|---|---|---|"]
-    for scenario, on, off in fair:
+    for scenario, on, off, _ in fair:
         if isinstance(on, str) or isinstance(off, str):
             continue
         for law in ADAPTIVE:
             a, b = cell(on, law), cell(off, law)
             lines.append(f"| {scenario} | {law.upper()} | {pm(a)} | {pm(b)} | "
-                         f"{reading_adaptation(paired_change(on, off, law), pos(a, 'mean'))} |")
+                         f"{reading_paired(paired_change(on, off, law), pos(a, 'mean'))} |")
+    return lines
+
+
+def estimator_table(fair: list[Fair]) -> list[str]:
+    """Each law with the estimator on (the profile's choice) and off (the noisy measurement fed back), paired."""
+    lines = ["| scenario | law | estimator on: mean ± std (m) | sat % | off: mean ± std (m) | sat % | reading |",
+             "|---|---|---|---|---|---|---|"]
+    sat = lambda c: "-" if c["metrics"]["saturation_fraction"]["mean"] is None \
+        else f"{100 * c['metrics']['saturation_fraction']['mean']:.1f}"  # noqa: E731
+    for scenario, on, _, raw in fair:
+        if raw is None or isinstance(on, str) or isinstance(raw, str):
+            continue
+        for law in raw["sweep"]["controllers"]:
+            a, b = cell(on, law), cell(raw, law)
+            lines.append(f"| {scenario} | {law.upper()} | {pm(a)} | {sat(a)} | {pm(b)} | {sat(b)} | "
+                         f"{reading_paired(paired_change(on, raw, law), pos(a, 'mean'), 'estimator')} |")
     return lines
 
 
@@ -229,13 +263,14 @@ def bar_figure(path: Path, groups: list[str], series: list[tuple[str, str, Calla
     return path
 
 
-def figures(fair: list[tuple[str, Doc | str, Doc | str]], limits: dict[str, tuple[Doc | str, Doc | str]],
-            folder: Path) -> list[Path]:
+def figures(fair: list[Fair], limits: dict[str, tuple[Doc | str, Doc | str]], folder: Path) -> list[Path]:
+    """scenarios.png, adaptation.png, estimator.png, then one stability overview per limit definition."""
     folder.mkdir(parents=True, exist_ok=True)
-    ran = [(s, on, off) for s, on, off in fair if not isinstance(on, str) and not isinstance(off, str)]
+    ran = [(s, on, off) for s, on, off, _ in fair if not isinstance(on, str) and not isinstance(off, str)]
     names = [s for s, _, _ in ran]
     on_of = {s: on for s, on, _ in ran}
     off_of = {s: off for s, _, off in ran}
+    raw_of = {s: raw for s, on, _, raw in fair if isinstance(raw, dict) and isinstance(on, dict)}
     laws = ran[0][1]["sweep"]["controllers"] if ran else []
     out = [bar_figure(folder / "scenarios.png", names,
                       [(law.upper(), COLORS[law], lambda s, law=law: cell(on_of[s], law)) for law in laws],
@@ -246,6 +281,12 @@ def figures(fair: list[tuple[str, Doc | str, Doc | str]], limits: dict[str, tupl
                    (f"{law.upper()} off", "tab:gray" if law == "mrac" else "tab:olive",
                     lambda s, law=law: cell(off_of[s], law))]
     out.append(bar_figure(folder / "adaptation.png", names, series, "Adaptation on vs off (the same seeds)"))
+    series = []
+    for law in laws:
+        series += [(f"{law.upper()} estimator", COLORS[law], lambda s, law=law: cell(on_of[s], law)),
+                   (f"{law.upper()} raw (off)", COLORS[law], lambda s, law=law: cell(raw_of[s], law))]
+    out.append(bar_figure(folder / "estimator.png", [s for s in names if s in raw_of], series,
+                          "State estimator on vs off (the same seeds): what the controllers are fed"))
     for name, (on, off) in limits.items():
         docs = [(f"{name}: adaptation on", on), (f"{name}: MRAC, MRAFC adaptation off", off)]
         docs = [(t, d) for t, d in docs if not isinstance(d, str)]
@@ -254,9 +295,9 @@ def figures(fair: list[tuple[str, Doc | str, Doc | str]], limits: dict[str, tupl
     return out
 
 
-def markdown(args: argparse.Namespace, fair: list[tuple[str, Doc | str, Doc | str]],
-             limits: dict[str, tuple[Doc | str, Doc | str]], images: list[Path], wall: float, out: Path) -> str:
-    docs = [d for _, on, off in fair for d in (on, off)] + [d for pair in limits.values() for d in pair]
+def markdown(args: argparse.Namespace, fair: list[Fair], limits: dict[str, tuple[Doc | str, Doc | str]],
+             images: list[Path], wall: float, out: Path) -> str:
+    docs = [d for _, *three in fair for d in three if d is not None] + [d for pair in limits.values() for d in pair]
     ran = [d for d in docs if not isinstance(d, str)]
     spec = ran[0]["sweep"] if ran else {}
     defs = definitions(spec.get("lost_position_rms", 1.0))
@@ -275,6 +316,7 @@ def markdown(args: argparse.Namespace, fair: list[tuple[str, Doc | str, Doc | st
              f"- **position RMS**: {defs['position_rms']}; median and mean ± std over the seeds.",
              f"- **lost**: {defs['lost']}. **Stability limit**: {defs['stability_limit']}.",
              f"- **adaptation off**: {defs['adaptation']}.",
+             f"- **estimator off**: {defs['estimator']}.",
              f"- **seed-independent**: {defs['seed_independent']}.", ""]
     if args.seeds or args.duration or args.noise_levels:
         lines += ["**A reduced run** (the definitions ask for 32 seeds, the scenarios' 125 s and 9 noise levels): "
@@ -288,8 +330,14 @@ def markdown(args: argparse.Namespace, fair: list[tuple[str, Doc | str, Doc | st
               "## Adaptation on vs off (MRAC, MRAFC)", "",
               "The same seeds with the adaptation switched off; the change is paired seed by seed.", "",
               *adaptation_table(fair), "", f"![adaptation]({rel(images[1])})", "",
-              "## Stability limits: noise level and plant mismatch level", "", *limits_table(limits), ""]
-    lines += [f"![{p.stem}]({rel(p)})" for p in images[2:]] + [""]
+              "## State estimator on vs off", "",
+              "Where the profile turns the estimator on (the scenario's noise reaches the feedback), the same seeds "
+              "with it off: the controllers then get the noisy measured odometry itself, as in the paper. The change "
+              "is paired seed by seed; *sat %* is the share of samples with a thruster at its limit.", "",
+              *estimator_table(fair), "", f"![estimator]({rel(images[2])})", "",
+              "## Stability limits: noise level, navigation-noise scale and plant mismatch level", "",
+              *limits_table(limits), ""]
+    lines += [f"![{p.stem}]({rel(p)})" for p in images[3:]] + [""]
     return "\n".join(lines)
 
 

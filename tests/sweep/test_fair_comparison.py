@@ -68,6 +68,26 @@ def test_adaptation_off_reaches_the_law_and_refuses_the_paper_mrac() -> None:
         point_scenario(_spec(scenario="paper_ideal", profile="paper", adaptation="off"), GridPoint(), "mrac", 0)
 
 
+def test_estimator_off_feeds_the_noisy_measurement_back() -> None:
+    """``estimator: off`` disables the estimator of a noisy scenario only; with the independent navigation
+    noise fed back raw, the thrusters sit at their limits nearly all the time, behind the estimator only
+    in the start-up transient (~4 s here; same seed)."""
+    from auv_eval.sweeps.definition import GridPoint, point_scenario
+    from auv_eval.sweeps.runner import run_sweep
+
+    assert point_scenario(_spec(scenario="robust_navigation_noise"), GridPoint(), "lqr", 0).estimator.enabled
+    raw = point_scenario(_spec(scenario="robust_navigation_noise", estimator="off"), GridPoint(), "lqr", 0)
+    assert not raw.estimator.enabled and raw.provenance["overrides"]["estimator"] == "off"
+    ideal = point_scenario(_spec(scenario="paper_ideal", estimator="off"), GridPoint(), "lqr", 0)
+    assert "estimator" not in ideal.provenance.get("overrides", {})
+    common = dict(scenario="robust_navigation_noise", controllers=["lqr"], seeds=1, duration=15.0)
+    sat = {e: run_sweep(_spec(**common, estimator=e), jobs=1, progress=False).runs[0]["metrics"]["saturation_fraction"]
+           for e in ("on", "off")}
+    assert sat["off"] > 0.9 and sat["on"] < 0.5, sat
+    with pytest.raises(ConfigError, match="estimator"):
+        _spec(scenario="paper_ideal", estimator="maybe")
+
+
 def test_shipped_fair_comparison_definitions() -> None:
     from auv_eval.experiment.scenario import list_scenarios
     from auv_eval.sweeps.definition import load_sweep_definition, load_sweep_suite
@@ -81,6 +101,8 @@ def test_shipped_fair_comparison_definitions() -> None:
         load_sweep_definition("fair_comparison")
     noise = load_sweep_definition("robust_noise_limits", adaptation="off")
     assert noise.adaptation == "off" and len(noise.noise_levels) >= 6 and len(noise.seed_list) >= 32
+    nav = load_sweep_definition("navigation_noise_limits")
+    assert nav.scenario == "robust_navigation_noise" and len(nav.noise_levels) >= 5 and len(nav.seed_list) >= 32
     mismatch = load_sweep_definition("robust_mismatch_limits")
     assert mismatch.parameter.name == "mismatch_level" and mismatch.parameter.values(1.0)["plant.mass_scale"] == 1.25
 

@@ -66,6 +66,9 @@ def add_sweep_arguments(p: argparse.ArgumentParser, controller_choices: tuple[st
     p.add_argument("--duration", type=float, default=None, help="override simulation.duration (s)")
     p.add_argument("--adaptation", choices=("on", "off"), default=None,
                    help="off: MRAC and MRAFC with their adaptation switched off (default: on)")
+    p.add_argument("--estimator", choices=("on", "off"), default=None,
+                   help="off: the scenario's state estimator switched off, the controllers fed the noisy "
+                        "measurement (default: on, as the profile resolves it)")
     p.add_argument("--jobs", type=positive_int, default=None,
                    help="worker processes of the pool or of --scheduler local (default: all cores)")
     p.add_argument("--scheduler", default="processes",

@@ -17,7 +17,7 @@ from auv_control.controller_factory import CONTROLLER_NAMES
 from auv_msgs_py.config_loading import ConfigError, build_dataclass, load_yaml_mapping, share_file
 
 from ..experiment.scenario import Overrides, Scenario, resolve_scenario
-from .scenario_edits import with_adaptation, with_parameter, with_levels
+from .scenario_edits import with_adaptation, with_estimator, with_parameter, with_levels
 from .statistics import DEFAULT_LOST_POSITION_RMS_M
 
 SWEEP_DIR = "config/sweeps"
@@ -67,7 +67,9 @@ class SweepSpec:
     ``seeds``: a count N (seeds 0 .. N-1) or an explicit list. Levels: None keeps the scenario's
     value on that axis; lists are sorted. ``parameter``: a third axis (ParameterAxis). ``adaptation``
     off: the MRAC and MRAFC with their adaptation switched off (sweeps.scenario_edits.with_adaptation),
-    their reason to exist measured against themselves. ``lost_position_rms`` (m): see sweeps.statistics.
+    their reason to exist measured against themselves; ``estimator`` off: the scenario's state estimator
+    switched off (sweeps.scenario_edits.with_estimator), the controllers fed the noisy measurement.
+    ``lost_position_rms`` (m): see sweeps.statistics.
     """
 
     scenario: str
@@ -79,6 +81,7 @@ class SweepSpec:
     duration: float | None = None
     parameter: ParameterAxis | None = None
     adaptation: Literal["on", "off"] = "on"
+    estimator: Literal["on", "off"] = "on"
     lost_position_rms: float = DEFAULT_LOST_POSITION_RMS_M
     description: str = ""
 
@@ -126,7 +129,7 @@ class SweepSpec:
                 "controllers": list(self.controllers), "seeds": list(self.seed_list),
                 "disturbance_amplitudes": None if self.disturbance_amplitudes is None else list(self.disturbance_amplitudes),
                 "noise_levels": None if self.noise_levels is None else list(self.noise_levels),
-                "duration": self.duration, "adaptation": self.adaptation,
+                "duration": self.duration, "adaptation": self.adaptation, "estimator": self.estimator,
                 "parameter": None if self.parameter is None else {
                     "name": self.parameter.name, "levels": list(self.parameter.levels),
                     "fields": {k: list(v) for k, v in self.parameter.fields.items()}},
@@ -213,10 +216,11 @@ def _warn_once(message: str) -> None:
 
 def point_scenario(spec: SweepSpec, point: GridPoint, controller: str, seed: int) -> Scenario:
     """The resolved scenario of one run: file < profile < (seed, duration, controller) < levels < parameter,
-    adaptation."""
+    adaptation, estimator."""
     sc = resolve_scenario(spec.scenario, spec.profile, Overrides(seed=seed, duration=spec.duration, controller=controller),
                           warn=_warn_once)
     sc = with_levels(sc, point.disturbance_amplitude, point.noise_level)
     if spec.parameter is not None and point.parameter_level is not None:
         sc = with_parameter(sc, spec.parameter.values(point.parameter_level))
-    return sc if spec.adaptation == "on" else with_adaptation(sc, False)
+    sc = sc if spec.adaptation == "on" else with_adaptation(sc, False)
+    return with_estimator(sc, spec.estimator == "on")

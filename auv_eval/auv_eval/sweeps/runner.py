@@ -239,7 +239,8 @@ def command_sweep(args: Any) -> int:
     seeds = args.seed_list if args.seed_list is not None else args.seeds
     fields = {"scenario": args.scenario, "profile": args.profile, "controllers": controllers, "seeds": seeds,
               "disturbance_amplitudes": args.disturbance_amplitudes, "noise_levels": args.noise_levels,
-              "duration": args.duration, "adaptation": args.adaptation, "lost_position_rms": args.lost_position_rms}
+              "duration": args.duration, "adaptation": args.adaptation, "estimator": args.estimator,
+              "lost_position_rms": args.lost_position_rms}
     if args.definition is not None:
         specs = load_sweep_suite(args.definition, **fields)
     else:

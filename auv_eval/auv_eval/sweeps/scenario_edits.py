@@ -1,5 +1,5 @@
 """Sweep overrides of a resolved Scenario: the wave-pulse amplitude, the noise level, the seed, any
-field by dotted path (a parameter axis) and the adaptive laws' adaptation switch.
+field by dotted path (a parameter axis), the adaptive laws' adaptation switch and the estimator switch.
 
 Edits go through the resolved mapping and scenario.validate, so an overridden scenario is exactly
 what a scenario file with those numbers would resolve to (every section re-checked by its owner).
@@ -133,6 +133,16 @@ def with_adaptation(scenario: Scenario, on: bool) -> Scenario:
     return _revalidated(scenario, data, "adaptation", "off")
 
 
+def with_estimator(scenario: Scenario, on: bool) -> Scenario:
+    """``scenario`` with its state estimator off (``on`` False): the controller gets the noisy measured
+    odometry itself, what the paper does; True, or a scenario without an estimator, returns it unchanged."""
+    if on or not scenario.estimator.enabled:
+        return scenario
+    data = scenario.to_mapping()
+    data["estimator"] = {**data["estimator"], "enabled": False}
+    return _revalidated(scenario, data, "estimator", "off")
+
+
 def with_seed(scenario: Scenario, seed: int) -> Scenario:
     """``scenario`` with simulation.seed = ``seed`` and the noise model's (derived) seed with it: what
     resolve_scenario(..., Overrides(seed=seed)) gives, without re-reading and re-validating the files."""
@@ -157,4 +167,4 @@ def seed_dependent(scenario: Scenario) -> bool:
     return bool(scenario.noise.active) or scenario.plant.random
 
 
-__all__ = ["AMPLITUDE_KEY", "NOISE_LEVEL_KEY", "seed_dependent", "with_levels", "with_seed"]
+__all__ = ["AMPLITUDE_KEY", "NOISE_LEVEL_KEY", "seed_dependent", "with_estimator", "with_levels", "with_seed"]

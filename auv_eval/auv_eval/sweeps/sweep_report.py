@@ -29,6 +29,8 @@ def definitions(lost_position_rms: float = DEFAULT_LOST_POSITION_RMS_M) -> dict[
         "parameter_level": "level s of the sweep's parameter axis: each of its fields is a + b s (sweep.parameter)",
         "adaptation": "off: the MRAC's adaptation rate and the MRAFC's adaptation gain are 0 (the LQR baseline and "
                       "the fixed fuzzy state feedback K* remain)",
+        "estimator": "off: the scenario's state estimator (auv_sim.estimator_stage) is switched off and the "
+                     "controllers get the noisy measured odometry itself, as in the paper",
         "noise_level": "the paper noise model's gain k (n_k = k N(0, 1) on all six pose components; Table III: "
                        "0.15), or for a gaussian model a scale on every standard deviation",
         "position_rms": "sqrt(rms_x^2 + rms_y^2 + rms_z^2): RMS of the Euclidean position error",
@@ -108,7 +110,8 @@ def markdown(outcome: "SweepOutcome", command: str | None = None, images: Sequen
     spec, t = outcome.spec, outcome.timing
     defs = definitions(spec.lost_position_rms)
     lines = [f"# Sweep: `{spec.scenario}`, profile `{spec.profile}`"
-             f"{', adaptation off (MRAC, MRAFC)' if spec.adaptation == 'off' else ''}", ""]
+             f"{', adaptation off (MRAC, MRAFC)' if spec.adaptation == 'off' else ''}"
+             f"{', estimator off' if spec.estimator == 'off' else ''}", ""]
     if spec.description:
         lines += [spec.description, ""]
     if command:
