@@ -2,9 +2,8 @@
 """Regenerate docs/robustness.md and its figures docs/robustness/*.png (issue 12 item 4): every law
 on every scenario of the fair_comparison suite over the same seeds, the MRAC and MRAFC with their
 adaptation on and off, every law with the state estimator on and off where the profile turns it on,
-and the stability limits over the noise level, the navigation-noise scale and the plant mismatch level
-(definitions in auv_eval/config/sweeps/: fair_comparison, robust_noise_limits, navigation_noise_limits,
-robust_mismatch_limits).
+and the stability limits over the noise level and the plant mismatch level (definitions in
+auv_eval/config/sweeps/: fair_comparison, robust_noise_limits, robust_mismatch_limits).
 
 Run: .venv/bin/python scripts/make_robustness_report.py [--seeds N] [--duration S] [--noise-levels a,b]
        [--jobs N] [--scheduler processes|local|ADDRESS] [--sweeps DIR] [--reuse] [--out docs]
@@ -34,8 +33,7 @@ from auv_eval.sweeps.sweep_report import definitions, sweep_document
 from auv_msgs_py.config_loading import ConfigError
 
 SUITE = "fair_comparison"
-LIMITS = {"robust_noise_limits": "noise level k", "navigation_noise_limits": "navigation-noise scale",
-          "robust_mismatch_limits": "plant mismatch level"}
+LIMITS = {"robust_noise_limits": "noise level k", "robust_mismatch_limits": "plant mismatch level"}
 ADAPTIVE = ("mrac", "mrafc")
 Doc = dict[str, Any]
 #: One fair_comparison scenario: (name, adaptation-on doc, adaptation-off doc, estimator-off doc or None);
@@ -335,7 +333,7 @@ def markdown(args: argparse.Namespace, fair: list[Fair], limits: dict[str, tuple
               "with it off: the controllers then get the noisy measured odometry itself, as in the paper. The change "
               "is paired seed by seed; *sat %* is the share of samples with a thruster at its limit.", "",
               *estimator_table(fair), "", f"![estimator]({rel(images[2])})", "",
-              "## Stability limits: noise level, navigation-noise scale and plant mismatch level", "",
+              "## Stability limits: noise level and plant mismatch level", "",
               *limits_table(limits), ""]
     lines += [f"![{p.stem}]({rel(p)})" for p in images[3:]] + [""]
     return "\n".join(lines)
