@@ -8,6 +8,7 @@ wrench when the thrusters can give it and its direction when they cannot.
 from __future__ import annotations
 
 import math
+from operator import truediv
 from typing import Sequence
 
 import numpy as np
@@ -100,9 +101,9 @@ class WrenchAllocator:
         self.last_saturated = False
 
     def __call__(self, tau: np.ndarray) -> np.ndarray:
-        f = np.dot(self.T_pinv, tau)
-        # the peak |f_j| / limit_j in floats: one list, no small-array numpy calls (2 us -> 0.6 us)
-        peak = max([abs(a) / b for a, b in zip(f.tolist(), self._limit_list)])
+        f = self.T_pinv.dot(tau)  # ndarray.dot: np.dot's product without its dispatch (~0.3 us)
+        # the peak |f_j| / limit_j in floats: no small-array numpy calls (2 us -> 0.6 us), no Python frame
+        peak = max(map(truediv, map(abs, f.tolist()), self._limit_list))
         self.last_saturated = peak > 1.0
         self.last_scale = 1.0
         if peak <= 1.0 or not math.isfinite(peak):

@@ -27,7 +27,6 @@ import numpy as np
 from auv_control.controller_interface import Controller, EulerClock
 from auv_control.reference_state import ReferenceOptions, authors_heading
 from auv_control.tracking.design import TrackingDesign, axis_envelope, error_model
-from auv_control.tracking.errors import body_frame_error
 from auv_control.tracking.feedforward import ModelFeedforward
 from auv_sim.thruster_allocation import WrenchAllocator
 
@@ -81,13 +80,13 @@ class TrackingController(Controller):
                            for a, b, c in zip(self.xi, self._pending_e1, self.xi_limit)]
             self._integrate_law(h)
         eta_r, nu_r = self._reference(eta_ref, nu_ref, heading_xy)
-        e, nu_d = body_frame_error(x_meas.tolist(), eta_r, nu_r)
-        tau_ff = np.array(self.feedforward(eta_r, nu_d, self.feedforward.reference_acceleration(nu_r, h)))
-        self.x_meas = x_meas
+        self.x_meas, self.x_list = x_meas, x_meas.tolist()
+        e, tau_ff = self.feedforward.error_and_wrench(self.x_list, eta_r, nu_r, h)
+        tau_ff = np.array(tau_ff)
         tau_c, internals = self._feedback(self.xi + e, tau_ff)
         f = self.allocator(tau_c)
         self.saturated = self.allocator.last_saturated
-        self._saturated = (tau_c, (f, np.dot(self.saturate.T, f)))  # update() uses this allocation
+        self._saturated = (tau_c, (f, self.saturate.T.dot(f)))  # update() uses this allocation
         self._pending_e1 = e[:6]
         self._after_output(self.saturated)
         internals["x_ref"] = np.array(eta_r + nu_r)

@@ -105,14 +105,14 @@ class TrackingMrac(TrackingController):
         if step is not None:
             decay = step[0]  # Theta' = Phi (gamma K e)^T - Theta diag(decay)
             np.multiply(self._rate_ke, h, out=self._row)
-            theta = self.Theta + np.dot(self._phi_column, self._row, out=self._outer)
+            theta = self.Theta + self._phi_column.dot(self._row, self._outer)
             if decay is not None:
                 theta -= self.Theta * [h * c for c in decay]
-            sq = np.dot(self._ones, theta * theta).tolist()
+            sq = self._ones.dot(theta * theta).tolist()
             peak = max(map(truediv, sq, self._bound_sq))  # max ||theta_i||^2 / bound_i^2
             if peak > 1.0:
                 theta = clip_columns(theta, self.theta_bound)
-                sq = np.dot(self._ones, theta * theta).tolist()
+                sq = self._ones.dot(theta * theta).tolist()
             self.Theta, self._column_sq = theta, sq
             self._theta_norm = np.array([math.sqrt(sum(sq))])
             # a column may be on the projection's rim ((1 + eps) ||theta_i||^2 > bound_i^2): a gate with
@@ -124,13 +124,13 @@ class TrackingMrac(TrackingController):
         if self.z_m is None:
             self.z_m = z
         np.multiply(z, self.regressor_scale, out=self._phi_head)
-        self._kz = kz = np.dot(self.K, z)
-        self._theta_phi = theta_phi = np.dot(self._phi, self.Theta)
+        self._kz = kz = self.K.dot(z)
+        self._theta_phi = theta_phi = self._phi.dot(self.Theta)
         tau_c = tau_ff - (kz + theta_phi)  # tau_ff + (-K z - Theta^T Phi): -a - b is -(a + b) in IEEE arithmetic
         return tau_c, {"x_m": self.z_m, "Theta_norm": self._theta_norm}
 
     def _after_output(self, saturated: bool) -> None:
-        np.dot(self._K_Am, self.z_m, out=self._products)
+        self._K_Am.dot(self.z_m, self._products)
         step = None
         a = self.adaptation
         if not saturated and a.rate > 0.0:

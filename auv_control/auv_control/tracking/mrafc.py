@@ -114,16 +114,25 @@ class TrackingMrafc(RuleGains, TrackingController):
         self._G_dir = np.empty((1, GAIN_WIDTH))
         self._G_dir_view = self._G_dir.reshape(6, 18)
         self._G_step = np.empty((n, GAIN_WIDTH))
+        self._dev = np.empty((n, GAIN_WIDTH))
+        # w_j = (g sgn_j) mu_j as a column (numpy's products are the floats' own), and h w
+        self._w, self._hw = np.empty((n, 1)), np.empty((n, 1))
+        self._w_flat = self._w[:, 0]
         self._reset_law()
 
     def _reset_law(self) -> None:
         n = self.n_rules
         self._G = self._G_star.copy()
-        self.sgn = [1.0] * n
+        self._set_signs([1.0] * n)
         self._K_dev_norm = np.zeros(n)
         self._L_dev_norm = np.zeros(n)
         self.z_m: np.ndarray | None = None
         self._pending: tuple[np.ndarray, list[float] | None] | None = None
+
+    def _set_signs(self, sgn: list[float]) -> None:
+        self.sgn = sgn
+        g = self.config.adaptation_gain
+        self._g_sgn = np.array([g * s for s in sgn])
 
     def _integrate_law(self, h: float) -> None:
         if self._pending is None or self.z_m is None:
@@ -131,33 +140,31 @@ class TrackingMrafc(RuleGains, TrackingController):
         zm_dot, w = self._pending
         self.z_m = self.z_m + h * zm_dot
         if w is not None:
-            self._G += np.dot(np.array([[h * a] for a in w]), self._G_dir, out=self._G_step)
-            dev = self._G - self._G_star
-            sq = np.dot(dev * dev, self._norm_selector)  # (n, 2): ||L_j - I||^2, ||K_j - K*||^2
+            self._G += np.multiply(w, h, out=self._hw).dot(self._G_dir, self._G_step)
+            dev = np.subtract(self._G, self._G_star, out=self._dev)
+            sq = np.multiply(dev, dev, out=dev).dot(self._norm_selector)  # (n, 2): ||L_j - I||^2, ||K_j - K*||^2
             norms = np.sqrt(sq)
             self._L_dev_norm, self._K_dev_norm = norms[:, 0], norms[:, 1]
             if max(sq[:, 0].tolist()) >= 1.0:  # ||L_j - I||_F < 1 keeps L_j > 0 (Weyl)
-                self.sgn = definiteness_signs(self.L, np.array(self.sgn)).tolist()
+                self._set_signs(definiteness_signs(self.L, np.array(self.sgn)).tolist())
 
     def _feedback(self, z: list[float], tau_ff: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         if self.z_m is None:
             self.z_m = np.array(z[6:])
-        weights = rule_weights(float(self.x_meas[5]))
-        mu = np.array(weights)
-        np.dot(self._Y, self.z_m.tolist() + z[6:] + z[:6], out=self._y)  # __init__: every product of the step
-        np.dot(mu, self._G, out=self._G_mix_flat)
-        tau_c = np.dot(self._G_mix, self._zeta)  # eq. 34 on [r; -z]
+        self._mu = mu = np.array(rule_weights(self.x_list[5]))
+        self._Y.dot(self.z_m.tolist() + z[6:] + z[:6], self._y)  # __init__: every product of the step
+        mu.dot(self._G, self._G_mix_flat)
+        tau_c = self._G_mix.dot(self._zeta)  # eq. 34 on [r; -z]
         tau_c += self._tau_xi  # -K_xi xi
         tau_c += tau_ff
-        self._mu, self._weights = mu, weights
         return tau_c, {"x_m": self.z_m, "mu_plant": mu, "K_dev_norm": self._K_dev_norm,
                        "L_dev_norm": self._L_dev_norm}
 
     def _after_output(self, saturated: bool) -> None:
-        zm_dot = np.dot(self._mu, self._Am_zm)  # eq. 33
+        zm_dot = self._mu.dot(self._Am_zm)  # eq. 33
         w = None
-        g = self.config.adaptation_gain
-        if g > 0.0 and not saturated:  # eq. 37-38
-            np.dot(self._v_column, self._zeta_row, out=self._G_dir_view)
-            w = [g * s * m for s, m in zip(self.sgn, self._weights)]
+        if self.config.adaptation_gain > 0.0 and not saturated:  # eq. 37-38
+            self._v_column.dot(self._zeta_row, self._G_dir_view)
+            np.multiply(self._g_sgn, self._mu, out=self._w_flat)
+            w = self._w
         self._pending = (zm_dot, w)
