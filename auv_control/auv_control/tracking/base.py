@@ -44,6 +44,7 @@ class TrackingController(Controller):
         self.clock = EulerClock(design.period, design.max_step)
         self.allocator = WrenchAllocator(vehicle.allocation, "scale" if design.saturation == "direction" else "clip",
                                          redistribute=design.saturation != "clip")
+        self._allocate = self.allocator.__call__  # a bound method: no slot lookup per call
         self.xi_limit = [float("inf")] * 6
         self.xi = [0.0] * 6
         self._pending_e1: list[float] | None = None
@@ -84,7 +85,7 @@ class TrackingController(Controller):
         e, tau_ff = self.feedforward.error_and_wrench(self.x_list, eta_r, nu_r, h)
         tau_ff = np.array(tau_ff)
         tau_c, internals = self._feedback(self.xi + e, tau_ff)
-        f = self.allocator(tau_c)
+        f = self._allocate(tau_c)
         self.saturated = self.allocator.last_saturated
         self._saturated = (tau_c, (f, self.saturate.T.dot(f)))  # update() uses this allocation
         self._pending_e1 = e[:6]

@@ -54,6 +54,6 @@ class TrackingLqr(TrackingController):
         self._neg_K = -self.K  # (-K) z is -(K z) bit for bit
 
     def _feedback(self, z: list[float], tau_ff: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-        tau_c = self._neg_K.dot(z)
+        tau_c = self._neg_K.dot(np.array(z, dtype=float))  # dtype given: a cheaper conversion than dot's own
         tau_c += tau_ff
         return tau_c, {}

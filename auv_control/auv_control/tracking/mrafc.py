@@ -152,7 +152,7 @@ class TrackingMrafc(RuleGains, TrackingController):
         if self.z_m is None:
             self.z_m = np.array(z[6:])
         self._mu = mu = np.array(rule_weights(self.x_list[5]))
-        self._Y.dot(self.z_m.tolist() + z[6:] + z[:6], self._y)  # __init__: every product of the step
+        self._Y.dot(np.array(self.z_m.tolist() + z[6:] + z[:6], dtype=float), self._y)  # __init__: every product of the step
         mu.dot(self._G, self._G_mix_flat)
         tau_c = self._G_mix.dot(self._zeta)  # eq. 34 on [r; -z]
         tau_c += self._tau_xi  # -K_xi xi
