@@ -16,12 +16,10 @@ measured whole-run numbers); at B = 128 the stacked calls cost about what 5 scal
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from .batched_plant import BatchedPlant
-from .estimation import VehicleJacobian, wrap_to_pi
+from .estimation import VehicleJacobian, innovations, kalman_update, propagate_covariance
 from .estimator_stage import FeedbackEstimator
 
 
@@ -92,84 +90,42 @@ class BatchedFeedbackEstimator:
         self.ekf, self.b, self.dt = ekf, b, stage.dt
         self.plant = BatchedPlant(ekf.plant.vehicle, ekf.config.integrator)
         self.x0 = np.tile(stage.x0, (b, 1))
-        self._r_pose = stage._r_pose
 
     def reset(self) -> None:
         self.x = self.x0.copy()
         self.P = np.tile(self.ekf._initial_covariance(None), (self.b, 1, 1))
         self.pose_counts = np.zeros((3, self.b), dtype=np.int64)
         self.velocity_counts = np.zeros((3, self.b), dtype=np.int64)
-        self.started = False
 
-    def _predict(self, thrusts: np.ndarray) -> None:
-        ekf, dt, n = self.ekf, self.dt, 12
+    def predict(self, thrusts: np.ndarray, stepped: np.ndarray | None = None) -> None:
+        """VehicleEkf.predict over dt per run under the applied thrusts (B, n); ``stepped``: the means
+        already stepped by the caller's BatchedPlant call under those thrusts (batched_loop steps the
+        vehicles and the filters in one call: one plant evaluation for 2B rows costs ~0.6 of two)."""
+        ekf = self.ekf
         a = batched_jacobian(ekf.jacobian, self.x)
-        self.x = self.plant.step(self.x, thrusts, dt)
-        f = a * dt
-        if ekf._rk4:
-            f += 0.5 * (f @ f)
-        f.reshape(-1, n * n)[:, ::n + 1] += 1.0
-        g = np.zeros((len(a), n, 6))
-        g[:, :6] = (0.5 * dt * dt) * a[:, :6, 6:12]
-        g[:, 6:12] = ekf._eye6 * dt
-        p = f @ self.P @ f.transpose(0, 2, 1) + (g * (ekf._accel_var / dt)) @ g.transpose(0, 2, 1)
-        p.reshape(-1, n * n)[:, ::n + 1] += ekf._walk_var * dt
-        self.P = 0.5 * (p + p.transpose(0, 2, 1))
+        self.x = self.plant.step(self.x, thrusts, self.dt) if stepped is None else stepped
+        self.P = propagate_covariance(a, self.P, self.dt, ekf._accel_var, ekf._walk_var, ekf._rk4)
 
     def _update(self, z: np.ndarray, rows: slice, r: np.ndarray, counts: np.ndarray, wrap: bool,
-                counted: np.ndarray) -> None:
+                counted: np.ndarray, either_triple: bool = False) -> None:
         """VehicleEkf._update per run; rows whose measurement is rejected keep x, P."""
-        n, b = 12, len(z)
         finite = np.isfinite(z.sum(axis=1))
-        y = z - self.x[:, rows]
-        if wrap:
-            y[:, 3:6] = wrap_to_pi(y[:, 3:6])
-        ph = self.P[:, :, rows]
-        rhs = np.empty((b, 6, n + 1))
-        rhs[:, :, :n] = ph.transpose(0, 2, 1)
-        rhs[:, :, n] = y
-        sol = np.linalg.solve(ph[:, rows] + r, rhs)
-        d2 = (y[:, None, :] @ sol[:, :, n:])[:, 0, 0]
+        x, p, d2 = kalman_update(self.x, self.P, innovations(z, self.x[:, rows], wrap, either_triple), rows, r)
         ok = finite & (d2 <= self.ekf.gate)
         counts += np.stack((ok, ~finite, finite & ~ok)) & counted
-        if not ok.any():
-            return
-        k = sol[:, :, :n].transpose(0, 2, 1)
-        x = self.x + (k @ y[:, :, None])[:, :, 0]
-        ikh = np.tile(self.ekf._eye_n, (b, 1, 1))
-        ikh[:, :, rows] -= k
-        p = ikh @ self.P @ ikh.transpose(0, 2, 1) + (k @ r) @ k.transpose(0, 2, 1)
-        self.x = np.where(ok[:, None], x, self.x)
-        self.P = np.where(ok[:, None, None], 0.5 * (p + p.transpose(0, 2, 1)), self.P)
+        if ok.any():
+            self.x = np.where(ok[:, None], x, self.x)
+            self.P = np.where(ok[:, None, None], p, self.P)
 
-    def _likelier_triples(self, z: np.ndarray) -> np.ndarray:
-        """FeedbackEstimator._likelier_triple per run."""
-        b = len(z)
-        y = np.empty((b, 6, 2))
-        y[:, :, 0] = z[:, :6] - self.x[:, :6]
-        y[:, :, 1] = y[:, :, 0]
-        other = np.stack((z[:, 3] + math.pi, math.pi - z[:, 4], z[:, 5] + math.pi), axis=1)
-        y[:, 3:6, 1] = other - self.x[:, 3:6]
-        y[:, 3:6] = wrap_to_pi(y[:, 3:6])
-        d = np.linalg.solve(self.P[:, :6, :6] + self._r_pose, y)
-        d2 = [(y[:, None, :, c] @ d[:, :, c:c + 1])[:, 0, 0] for c in (0, 1)]
-        pick = (d2[1] < d2[0]).astype(np.intp)
-        out = np.array(z, dtype=np.float64)
-        out[:, 3:6] = self.x[:, 3:6] + y[np.arange(b), 3:6, pick]
-        return out
-
-    def estimate(self, z: np.ndarray, thrusts: np.ndarray | None, counted: np.ndarray) -> np.ndarray:
-        """The estimates (B, 12) from the measurements z (B, 12) and the thrusts applied since the last
-        sample (ignored for sample 0), as FeedbackEstimator.estimate per run; the gate counts of the
-        runs marked in ``counted`` (B,) (those still running) advance."""
+    def update(self, z: np.ndarray, counted: np.ndarray) -> np.ndarray:
+        """The estimates (B, 12) after the measurements z (B, 12), as FeedbackEstimator.estimate's update
+        per run (``predict`` first for every sample after sample 0); the gate counts of the runs marked
+        in ``counted`` (B,) (those still running) advance."""
         ekf = self.ekf
-        if self.started:
-            self._predict(thrusts)
-        self.started = True
-        zz = self._likelier_triples(z)
-        self._update(zz[:, :6], slice(0, 6), ekf._r_pose, self.pose_counts, wrap=True, counted=counted)
+        self._update(z[:, :6], slice(0, 6), ekf._r_pose, self.pose_counts, wrap=True, counted=counted,
+                     either_triple=True)
         if ekf.config.fuse_velocity:
-            self._update(zz[:, 6:], slice(6, 12), ekf._r_twist, self.velocity_counts, wrap=False,
+            self._update(z[:, 6:], slice(6, 12), ekf._r_twist, self.velocity_counts, wrap=False,
                          counted=counted)
         return self.x.copy()
 

@@ -59,13 +59,19 @@ class BatchedPlant:
         self._wrench = _compile(thrust_wrench_source(np.asarray(alloc.matrix), alloc.limits), "thrust_wrench")
 
     def step(self, x: np.ndarray, thrusts: np.ndarray, dt: float, tau_ext: np.ndarray | None = None,
-             attitude_for_model: np.ndarray | None = None) -> np.ndarray:
-        """x_next (B, 12) after dt: x (B, 12), thrusts (B, n_thrusters), tau_ext (6,) shared by all, attitude (B, 3)."""
+             attitude_for_model: np.ndarray | None = None, ext_rows: int | None = None) -> np.ndarray:
+        """x_next (B, 12) after dt: x (B, 12), thrusts (B, n_thrusters), tau_ext (6,) acting on the first
+        ``ext_rows`` rows (default all; the rest get no external wrench), attitude (B, 3)."""
         if not dt > 0.0:
             raise ValueError(f"dt must be > 0, got {dt!r}")
         tau = self._wrench(list(np.asarray(thrusts, dtype=float).T))
         if tau_ext is not None:
-            tau = [a + b for a, b in zip(tau, np.asarray(tau_ext, dtype=float).tolist())]
+            ext = np.asarray(tau_ext, dtype=float).tolist()
+            if ext_rows is None:
+                tau = [a + e for a, e in zip(tau, ext)]
+            else:
+                rows = [np.broadcast_to(a, (len(x),)) for a in tau]  # a row of T that is all zero is the float 0.0
+                tau = [np.concatenate((a[:ext_rows] + e, a[ext_rows:])) for a, e in zip(rows, ext)]
         att = None if attitude_for_model is None else list(np.asarray(attitude_for_model, dtype=float).T)
         s = list(np.asarray(x, dtype=float).T)
         with np.errstate(all="ignore"):

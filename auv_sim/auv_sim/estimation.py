@@ -6,8 +6,8 @@ with the commanded thrusts saturated as the plant saturates them; the covariance
 F = I + dt A (+ dt^2/2 A^2 for RK4), A = df/dx the analytic Jacobian of eq. 1-2 (``jacobian``;
 tests compare it with finite differences of Vehicle.dynamics). Update: pose (x y z phi theta psi,
 angles wrapped in the innovation) and optionally the body velocities (DVL u v w, gyro p q r), each
-with a chi-square Mahalanobis gate and a non-finite check (rejections counted), Joseph-form
-covariance update, P kept symmetric. The Jacobian is analytic because the model's terms are
+with a chi-square Mahalanobis gate and a non-finite check (rejections counted), P - K H P covariance
+update (kalman_update: one 6x6 solve, the Joseph form's algebra for the optimal gain), P kept symmetric. The Jacobian is analytic because the model's terms are
 simple (rotation partials, Kirchhoff Coriolis, |nu| nu damping, restoring): ~0.03 ms, where
 central differences would take 24 model evaluations (the bench's baseline, ~0.08 ms more).
 
@@ -78,6 +78,72 @@ def chi2_quantile_6(probability: float) -> float:
 def wrap_to_pi(a: np.ndarray) -> np.ndarray:
     """Angles wrapped to [-pi, pi) (the innovation of an angle measurement)."""
     return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+# The two functions below are the filter's arithmetic for a stack of B filters (leading axis); the
+# scalar VehicleEkf calls them as a stack of one, auv_sim.batched_estimation with B runs, so each
+# run's numbers are its scalar filter's bit for bit (numpy's stacked matmul and solve make one BLAS /
+# LAPACK call per matrix, the same call for B = 1 and B = 128; sums are written out term by term).
+
+
+def propagate_covariance(a: np.ndarray, p: np.ndarray, dt: float, accel_var: np.ndarray, walk_var: np.ndarray,
+                         rk4: bool) -> np.ndarray:
+    """P after dt (B, n, n) from the Jacobians a (B, n, n): F P F^T + G Q G^T + diag(walk) dt, symmetrised.
+
+    F = I + dt A (+ (dt A)^2 / 2 for RK4); the acceleration noise is held over the step:
+    G = [dt^2/2 J(eta); dt I] (J(eta) = A's pose-velocity block), Q = diag(accel_var / dt).
+    """
+    n = a.shape[-1]
+    diag = np.arange(n)
+    f = a * dt
+    if rk4:
+        f += 0.5 * (f @ f)
+    f[:, diag, diag] += 1.0
+    g = np.zeros(a.shape[:2] + (6,))
+    g[:, :6] = (0.5 * dt * dt) * a[:, :6, 6:12]
+    g[:, 6:12] = np.eye(6) * dt
+    out = f @ p @ f.transpose(0, 2, 1) + (g * (accel_var / dt)) @ g.transpose(0, 2, 1)
+    out[:, diag, diag] += walk_var * dt
+    return 0.5 * (out + out.transpose(0, 2, 1))
+
+
+def innovations(z: np.ndarray, x: np.ndarray, wrap: bool, either_triple: bool) -> np.ndarray:
+    """Candidate innovations (B, 6, m) of measurements z (B, 6) against the predicted rows x (B, 6):
+    z - x (angles wrapped when ``wrap``), and with ``either_triple`` also the innovation of the other
+    ZYX triple of the same rotation, (phi + pi, pi - theta, psi + pi) (auv_sim.estimator_stage's doc)."""
+    y = np.empty(z.shape + (2 if either_triple else 1,))
+    y[:, :, 0] = z - x
+    if either_triple:
+        y[:, :, 1] = y[:, :, 0]
+        y[:, 3:6, 1] = np.stack((z[:, 3] + math.pi, math.pi - z[:, 4], z[:, 5] + math.pi), axis=1) - x[:, 3:6]
+    if wrap:
+        y[:, 3:6] = wrap_to_pi(y[:, 3:6])
+    return y
+
+
+def kalman_update(x: np.ndarray, p: np.ndarray, ys: np.ndarray, rows: slice, r: np.ndarray
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The update of B filters by a measurement of the state rows ``rows`` (H their selection, R = r):
+    (x+ (B, n), P+ (B, n, n), d2 (B,)) for the candidate innovation of ys (B, 6, m) with the smallest
+    Mahalanobis distance d2 = y^T S^-1 y (the first on a tie); the caller gates on d2.
+
+    S^-1 (S = H P H^T + R) once, by np.linalg.inv (one LAPACK call per filter, ~2x faster than solving
+    for the 14 right-hand sides of H P and two candidates, measured at B = 128: 95 against 184 us),
+    then S^-1 H P (H P = P's rows, P symmetric) and S^-1 ys by products; the gain K = (S^-1 H P)^T,
+    x+ = x + K y, P+ = P - K H P symmetrised: for this optimal K the Joseph form
+    (I - K H) P (I - K H)^T + K R K^T is the same algebra at three more (n x n) products per filter.
+    """
+    b = len(x)
+    hp = p[:, rows]
+    s_inv = np.linalg.inv(p[:, rows, rows] + r)
+    w = ys * (s_inv @ ys)
+    d2 = w[:, 0] + w[:, 1] + w[:, 2] + w[:, 3] + w[:, 4] + w[:, 5]  # (B, m)
+    pick = (d2[:, 1] < d2[:, 0]).astype(np.intp) if ys.shape[2] == 2 else np.zeros(b, dtype=np.intp)
+    run = np.arange(b)
+    k = (s_inv @ hp).transpose(0, 2, 1)
+    x_new = x + (k @ ys[run, :, pick][:, :, None])[:, :, 0]
+    p_new = p - k @ hp
+    return x_new, 0.5 * (p_new + p_new.transpose(0, 2, 1)), d2[run, pick]
 
 
 @dataclass(frozen=True)
@@ -254,9 +320,6 @@ class VehicleEkf:
         self._walk_var = np.concatenate((np.array(self.config.pose_walk_std) ** 2, np.zeros(6),
                                          np.array(self.config.wrench_walk_std) ** 2))[:n]
         self._m_inv = np.array(vehicle.M_inv)
-        self._eye6 = np.eye(6)
-        self._eye_n = np.eye(n)
-        self._rhs = np.empty((6, n + 1))
         self._r_pose = self.config.pose_covariance()
         self._r_twist = self.config.velocity_covariance()
         #: chi-square(6) quantile of gate_probability: the largest accepted Mahalanobis distance^2
@@ -299,60 +362,41 @@ class VehicleEkf:
             a[6:12, 12:] = self._m_inv
             wrench = self.x[12:] if tau_ext is None else self.x[12:] + np.asarray(tau_ext, dtype=float)
             self.x = np.concatenate((self.plant.step(self.x[:12], thrusts, dt, tau_ext=wrench), self.x[12:]))
-        f = a * dt
-        if self._rk4:
-            f += 0.5 * (f @ f)
-        f.flat[::n + 1] += 1.0  # F = I + dt A (+ (dt A)^2 / 2)
-        # acceleration noise held over the step: G = [dt^2/2 J(eta); dt I], Q = G diag(std^2 / dt) G^T
-        g = np.zeros((n, 6))
-        g[:6] = (0.5 * dt * dt) * a[:6, 6:12]
-        g[6:12] = self._eye6 * dt
-        p = f @ self.P @ f.T + (g * (self._accel_var / dt)) @ g.T
-        p.flat[::n + 1] += self._walk_var * dt
-        self.P = 0.5 * (p + p.T)
+        self.P = propagate_covariance(a[None], self.P[None], dt, self._accel_var, self._walk_var, self._rk4)[0]
 
-    def update_pose(self, z: ArrayLike) -> bool:
-        """Fuse a pose measurement [x y z phi theta psi]; False if rejected (non-finite or gated)."""
-        return self._update(z, _POSE, self._r_pose, self.pose_counts, wrap=True)
+    def update_pose(self, z: ArrayLike, either_triple: bool = False) -> bool:
+        """Fuse a pose measurement [x y z phi theta psi]; False if rejected (non-finite or gated). With
+        ``either_triple`` the attitude is fused as whichever ZYX triple of its rotation (phi, theta, psi)
+        or (phi + pi, pi - theta, psi + pi) is nearer the prediction in Mahalanobis distance."""
+        return self._update(z, _POSE, self._r_pose, self.pose_counts, wrap=True, either_triple=either_triple)
 
     def update_velocity(self, z: ArrayLike) -> bool:
         """Fuse a body-velocity measurement [u v w p q r] (DVL + gyro); False if rejected."""
         return self._update(z, _TWIST, self._r_twist, self.velocity_counts, wrap=False)
 
-    def update(self, z: ArrayLike) -> bool:
+    def update(self, z: ArrayLike, either_triple: bool = False) -> bool:
         """Fuse a full odometry sample (12,): the pose, and the velocities if ``fuse_velocity``."""
         zz = np.asarray(z, dtype=float)
-        ok = self.update_pose(zz[:6])
+        ok = self.update_pose(zz[:6], either_triple)
         if self.config.fuse_velocity:
             ok = self.update_velocity(zz[6:]) and ok
         return ok
 
-    def _update(self, z: ArrayLike, rows: slice, r: np.ndarray, counts: GateCounts, wrap: bool) -> bool:
+    def _update(self, z: ArrayLike, rows: slice, r: np.ndarray, counts: GateCounts, wrap: bool,
+                either_triple: bool = False) -> bool:
         zz = np.asarray(z, dtype=float)
         if zz.shape != (6,):
             raise ValueError(f"a measurement must have 6 components, got shape {zz.shape}")
         if not math.isfinite(float(zz.sum())):  # a nan or inf anywhere makes the sum non-finite
             counts.non_finite += 1
             return False
-        y = zz - self.x[rows]
-        if wrap:
-            y[3:6] = wrap_to_pi(y[3:6])
-        ph = self.P[:, rows]  # P H^T, H the selection of ``rows``
-        n, rhs = self.n, self._rhs
-        rhs[:, :n] = ph.T
-        rhs[:, n] = y
-        sol = np.linalg.solve(ph[rows] + r, rhs)  # [S^-1 H P, S^-1 y], S = H P H^T + R
-        d2 = float(y @ sol[:, n])
-        self.last_distance = d2
-        if not d2 <= self.gate:
+        ys = innovations(zz[None], self.x[None, rows], wrap, either_triple)
+        x, p, d2 = kalman_update(self.x[None], self.P[None], ys, rows, r)
+        self.last_distance = float(d2[0])
+        if not self.last_distance <= self.gate:
             counts.gated += 1
             return False
-        k = sol[:, :n].T  # P H^T S^-1 (S symmetric)
-        self.x = self.x + k @ y
-        ikh = self._eye_n.copy()
-        ikh[:, rows] -= k
-        p = ikh @ self.P @ ikh.T + (k @ r) @ k.T  # Joseph form
-        self.P = 0.5 * (p + p.T)
+        self.x, self.P = x[0], p[0]
         counts.accepted += 1
         return True
 
@@ -389,4 +433,5 @@ def _checked_cov(p0: np.ndarray) -> np.ndarray:
     return p
 
 
-__all__ = ["EstimatorConfig", "GateCounts", "VehicleEkf", "VehicleJacobian", "chi2_quantile_6", "wrap_to_pi"]
+__all__ = ["EstimatorConfig", "GateCounts", "VehicleEkf", "VehicleJacobian", "chi2_quantile_6", "innovations",
+           "kalman_update", "propagate_covariance", "wrap_to_pi"]

@@ -16,8 +16,8 @@ beyond pi/2, so the decoded triple no longer matches the common-mode draw on the
 as it is, the filter gated it, and when it was the first sample the filter started on the wrong
 triple and gated every later sample (measured: 298 of 300, when the filter started at the first
 measurement). Each sample therefore uses the triple the filter finds more likely (the smaller
-Mahalanobis distance to its prediction), its angles on the prediction's branch: one more 6x6 solve
-per sample. Starting from the prior rather than from the first measurement also keeps the first
+Mahalanobis distance to its prediction), its angles on the prediction's branch (VehicleEkf.update_pose
+with either_triple: both candidates share the update's one 6x6 solve). Starting from the prior rather than from the first measurement also keeps the first
 estimate's pitch small: an estimate with |theta| > pi/2 would itself reach the controller node as the
 other triple (the in-process loop, fed the float estimate, would then no longer match DDS). The in-process loop (auv_eval.experiment.closed_loop)
 and the estimator node (auv_sim.nodes.estimator_node) both call it, so their estimates agree bit for
@@ -40,7 +40,6 @@ estimator there is an error.
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal, Optional
 
@@ -48,7 +47,7 @@ import numpy as np
 
 from auv_msgs_py.config_loading import ConfigError, build_dataclass, require_mapping
 
-from .estimation import EstimatorConfig, VehicleEkf, wrap_to_pi
+from .estimation import EstimatorConfig, VehicleEkf
 from .sensor_noise import build_sensor_noise
 from .vehicle import Vehicle
 
@@ -69,27 +68,11 @@ class FeedbackEstimator:
         self.x0 = np.array(x0, dtype=np.float64)
         self.dt = float(dt)
         self.started = False
-        self._r_pose = config.pose_covariance()
 
     def reset(self) -> None:
         """Forget the run: back to the prior x0, P0; the next sample is sample 0."""
         self.ekf.reset(self.x0)
         self.started = False
-
-    def _likelier_triple(self, z: np.ndarray) -> np.ndarray:
-        """z with the attitude triple the filter finds more likely (module doc), angles on its branch."""
-        ekf = self.ekf
-        y = np.empty((6, 2))
-        y[:, 0] = z[:6] - ekf.x[:6]
-        y[:, 1] = y[:, 0]
-        phi, theta, psi = (float(a) for a in z[3:6])
-        y[3:6, 1] = (phi + math.pi, math.pi - theta, psi + math.pi) - ekf.x[3:6]
-        y[3:6] = wrap_to_pi(y[3:6])
-        d = np.linalg.solve(ekf.P[:6, :6] + self._r_pose, y)
-        pick = 1 if float(y[:, 1] @ d[:, 1]) < float(y[:, 0] @ d[:, 0]) else 0
-        out = np.array(z, dtype=np.float64)
-        out[3:6] = ekf.x[3:6] + y[3:6, pick]
-        return out
 
     def estimate(self, z: np.ndarray, thrusts: Optional[np.ndarray]) -> np.ndarray:
         """The estimate x_hat_k (12,) from measurement z_k (12,) and the thrusts applied since the last
@@ -99,7 +82,7 @@ class FeedbackEstimator:
         if self.started:
             ekf.predict(thrusts, self.dt)
         self.started = True
-        ekf.update(self._likelier_triple(z))
+        ekf.update(z, either_triple=True)
         return ekf.state
 
     def covariance_blocks(self) -> tuple[np.ndarray, np.ndarray]:

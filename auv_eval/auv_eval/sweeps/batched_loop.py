@@ -110,9 +110,12 @@ def run_batched_loop(scenario: Scenario, controller: str, seeds: Sequence[int],
     noise = BatchedNoise(scenario.noise, seeds) if parts.noise is not None else None
     est = None if parts.estimator is None else BatchedFeedbackEstimator(parts.estimator, b)
     est_sq = np.zeros((b, 3))
+    mode = scenario.noise.mode
+    # one plant call for both when the filter's model is the plant's (a nominal plant, the same step)
+    fused = est is not None and mode != "authors" and est.dt == dt_step and est.plant.vehicle is plant.vehicle \
+        and est.plant.integrator == plant.integrator
     if est is not None:
         est.reset()
-    mode = scenario.noise.mode
     x = np.tile(parts.x0, (b, 1))
     ctl.reset(x)
     t_log = np.array([step_time(k, dt_ns) for k in range(n)])
@@ -139,7 +142,7 @@ def run_batched_loop(scenario: Scenario, controller: str, seeds: Sequence[int],
             m_fb, heading_xy, att = _batched_measure(noise, k, x, mode, last)
             last = m_fb if mode == "sensor" else None
             if est is not None:  # closed_loop.run_closed_loop: a non-finite estimate stops the run
-                m_fb = est.estimate(m_fb, None if held is None else held.thrusts, active)
+                m_fb = est.update(m_fb, active)
                 bad = active & ~np.all(np.isfinite(m_fb), axis=1)
                 if bad.any():
                     stopped[bad] = k
@@ -168,7 +171,15 @@ def run_batched_loop(scenario: Scenario, controller: str, seeds: Sequence[int],
                 logs.eta_ref[k] = eta_ref
                 logs.nu_ref[k] = nu_ref
             thrusts = np.where(active[:, None], held.thrusts, 0.0)
-            x = plant.step(x, thrusts, dt_step, tau_ext, att)
+            if fused:  # the vehicles and the filters' means (to sample k + 1) in one plant call
+                both = plant.step(np.concatenate((x, est.x)), np.concatenate((thrusts, held.thrusts)), dt_step,
+                                  tau_ext, ext_rows=b)
+                est.predict(held.thrusts, stepped=both[b:])
+                x = both[:b]
+            else:
+                x = plant.step(x, thrusts, dt_step, tau_ext, att)
+                if est is not None:
+                    est.predict(held.thrusts)
             if on_progress is not None and (k % 1000 == 0 or k == n - 1):
                 on_progress(k + 1, n)
     if logs is not None:
