@@ -4,8 +4,8 @@ Both filter the same 200 Hz pose stream (paper noise k = 1.0) of the paper AUV u
 thrusts. The baseline is the straightforward EKF: Jacobian by central finite differences of
 Vehicle.dynamics, full H matrices, S inverted, Joseph update with matrix products. filterpy's
 ExtendedKalmanFilter is timed as well when it is importable (not a project dependency). "suite stage"
-is the update as the suite runs it (auv_sim.estimator_stage: the likelier attitude triple chosen by
-one more 6x6 solve, then the EKF update).
+is the update as the suite runs it (auv_sim.estimator_stage: the update with both attitude triples as
+candidates, the likelier fused).
 Target: update p99 <= 0.2 ms. Run: .venv/bin/python bench/bench_estimator.py [--steps N] [--repeats R]
 (R > 1: every filter runs the same sequence R times and each step's time is its minimum over the R
 runs, which removes the preemption of a loaded machine, rarely at the same step in every run).
@@ -86,7 +86,7 @@ def filterpy_ekf(vehicle: Vehicle, cfg: EstimatorConfig, x0: np.ndarray):
 
 
 class StageUpdate:
-    """The suite's stage: VehicleEkf's predict, the likelier-triple choice + VehicleEkf's pose update."""
+    """The suite's stage: VehicleEkf's predict, its pose update choosing the likelier attitude triple."""
 
     def __init__(self, vehicle: Vehicle, cfg: EstimatorConfig, x0: np.ndarray):
         self.stage = FeedbackEstimator(vehicle, cfg, DT, x0)
@@ -96,7 +96,7 @@ class StageUpdate:
         self.stage.ekf.predict(thrusts, dt)
 
     def update_pose(self, z: np.ndarray) -> None:
-        self.stage.ekf.update_pose(self.stage._likelier_triple(z))
+        self.stage.ekf.update_pose(z, either_triple=True)
         self.x = self.stage.ekf.x
 
 
