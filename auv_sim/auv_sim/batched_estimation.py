@@ -2,17 +2,27 @@
 measurements z (B, 12) and applied thrusts (B, n) -> estimates (B, 12), each run's numbers those of
 its scalar stage bit for bit (tests/sweep compares whole runs).
 
-Built from the scalar stage (its config, R, gate, Jacobian's model terms, prior): the mean goes
-through BatchedPlant (the plant auv_sim runs, stepped for B vehicles), the Jacobian repeats
-VehicleJacobian's float expressions on (B,) arrays (numpy's sin and cos equal math's here), and
-every matrix product, solve and dot of the scalar filter is the same call stacked over the runs
-(numpy's matmul evaluates one BLAS call per run with the scalar's strides, np.linalg.solve one
-LAPACK gesv per run). A rejected measurement (non-finite or gated) leaves that run's x and P as
-predicted, counted per run as the scalar's GateCounts.
+Built from the scalar stage (its config, R, gate, Jacobian's model terms, prior). The covariance
+prediction and the measurement update are the scalar filter's own functions
+(estimation.propagate_covariance, innovations, kalman_update: VehicleEkf runs them as a stack of
+one), so they agree by construction. The mean goes through BatchedPlant (the plant auv_sim runs,
+stepped for B vehicles; batched_loop steps the vehicles and the means in one call, ``predict``'s
+``stepped``); the Jacobian repeats VehicleJacobian's float expressions on (B,) arrays (numpy's sin
+and cos equal math's here) with its products stacked (one BLAS call per run, as the scalar's). A
+rejected measurement (non-finite or gated) leaves that run's x and P as predicted, counted per run
+as the scalar's GateCounts.
 
-Why a second form: the scalar filter is ~40 small numpy calls a step (issue 12's update p99 <= 0.2
-ms), which a batch of one would make several times slower (auv_control.tracking.batched gives the
-measured whole-run numbers); at B = 128 the stacked calls cost about what 5 scalar steps cost.
+Measured (CPU time, B = 128, 2 shared cores at load 7-8, so per-call numbers are ~1.5x an idle
+machine's): the update went from 0.36 + 0.13 ms a step (two LAPACK solves, the attitude-triple choice
+apart, Joseph products) to ~0.23 ms (one inverse of S shared by both triples, P - K H P); one plant
+call for 2B rows instead of two B-row calls saves ~0.3 ms a step. What is left a step: the Jacobian
+(~0.2 ms, eight stacked small products; writing them out as (B,) expressions measured slower, 297
+against 260 us, and slowed the scalar Jacobian by 10 us), the covariance products (~0.17 ms) and the
+plant (~0.45 ms for 2B rows).
+
+Why the Jacobian keeps a second form: the scalar is ~40 small numpy calls on floats (~0.05 ms); as a
+batch of one it would make several times more (each (1, n) numpy call costs ~1 us), and the scalar
+run is the sweep's baseline (bench/bench_sweep.py) as well as issue 11's.
 """
 from __future__ import annotations
 
@@ -113,7 +123,9 @@ class BatchedFeedbackEstimator:
         x, p, d2 = kalman_update(self.x, self.P, innovations(z, self.x[:, rows], wrap, either_triple), rows, r)
         ok = finite & (d2 <= self.ekf.gate)
         counts += np.stack((ok, ~finite, finite & ~ok)) & counted
-        if ok.any():
+        if ok.all():
+            self.x, self.P = x, p
+        elif ok.any():
             self.x = np.where(ok[:, None], x, self.x)
             self.P = np.where(ok[:, None, None], p, self.P)
 
