@@ -7,8 +7,8 @@ F = I + dt A (+ dt^2/2 A^2 for RK4), A = df/dx the analytic Jacobian of eq. 1-2 
 tests compare it with finite differences of Vehicle.dynamics). Update: pose (x y z phi theta psi,
 angles wrapped in the innovation) and optionally the body velocities (DVL u v w, gyro p q r), each
 with a chi-square Mahalanobis gate and a non-finite check (rejections counted), P - K H P covariance
-update (kalman_update: one 6x6 solve, the Joseph form's algebra for the optimal gain), P kept symmetric. The Jacobian is analytic because the model's terms are
-simple (rotation partials, Kirchhoff Coriolis, |nu| nu damping, restoring): ~0.03 ms, where
+update (kalman_update: S inverted once, the Joseph form's algebra for the optimal gain), P kept
+symmetric. The Jacobian is analytic because the model's terms are simple (rotation partials, Kirchhoff Coriolis, |nu| nu damping, restoring): ~0.03 ms, where
 central differences would take 24 model evaluations (the bench's baseline, ~0.08 ms more).
 
 With the paper's noise (one draw n on all six pose components) a draw with |n| near pi or more
@@ -80,9 +80,9 @@ def wrap_to_pi(a: np.ndarray) -> np.ndarray:
     return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
-# The two functions below are the filter's arithmetic for a stack of B filters (leading axis); the
+# The three functions below are the filter's arithmetic for a stack of B filters (leading axis); the
 # scalar VehicleEkf calls them as a stack of one, auv_sim.batched_estimation with B runs, so each
-# run's numbers are its scalar filter's bit for bit (numpy's stacked matmul and solve make one BLAS /
+# run's numbers are its scalar filter's bit for bit (numpy's stacked matmul and inv make one BLAS /
 # LAPACK call per matrix, the same call for B = 1 and B = 128; sums are written out term by term).
 
 
