@@ -146,6 +146,28 @@ def test_tracking_laws_behind_the_estimator_equal_scalar_runs_per_seed(controlle
     assert facts["metrics"][0]["rms"] != facts["metrics"][1]["rms"]  # the seeds differ: runs, not copies
 
 
+@pytest.mark.parametrize("estimator_integrator", ["rk4", "euler"])
+def test_the_estimator_behind_a_disturbance_in_one_or_two_plant_calls(
+        estimator_integrator: str, scenario_variant: Callable[..., Path], monkeypatch: pytest.MonkeyPatch) -> None:
+    # The ensemble steps the vehicles and the filters' means in one BatchedPlant call when the filter's
+    # model and step are the plant's (rk4 here), the external wrench on the vehicles' rows only; a
+    # filter on another integrator gets its own call.
+    def edit(raw: dict[str, Any]) -> None:
+        raw["disturbance"] = [{"kind": "wave_pulse", "amplitude": 0.8, "t_on": 0.3, "t_off": 1.2}]
+        raw["estimator"] = {"enabled": True, "integrator": estimator_integrator}
+
+    calls: list[int] = []
+    step = BatchedPlant.step
+    monkeypatch.setattr(BatchedPlant, "step", lambda self, x, *a, **k: calls.append(len(x)) or step(self, x, *a, **k))
+    sc = resolve_scenario(str(scenario_variant("paper_noise", edit)), "default",
+                          Overrides(duration=1.5, controller="mrafc"))
+    assert sc.estimator.enabled and sc.simulation.integrator == "rk4"
+    run, _ = run_batched_loop(sc, "mrafc", [0, 3], keep_logs=True)
+    assert set(calls) == ({4} if estimator_integrator == "rk4" else {2})
+    calls.clear()
+    assert _compare(sc, "mrafc", [0, 3])["exact"]
+
+
 @pytest.mark.parametrize("controller", ["lqr", "mrac", "mrafc"])
 @pytest.mark.parametrize("scenario", ["paper_noise", "rov_spiral"])
 def test_tracking_laws_on_unequal_saturating_thrusters_with_adaptation_acting(
