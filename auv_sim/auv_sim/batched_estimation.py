@@ -14,7 +14,7 @@ as the scalar's GateCounts.
 
 Measured (CPU time, B = 128, 2 shared cores at load 7-8, so per-call numbers are ~1.5x an idle
 machine's): the update went from 0.36 + 0.13 ms a step (two LAPACK solves, the attitude-triple choice
-apart, Joseph products) to ~0.23 ms (one inverse of S shared by both triples, P - K H P); one plant
+apart, Joseph products) to ~0.31 ms (one solve shared by both triples, P - K H P); one plant
 call for 2B rows instead of two B-row calls saves ~0.3 ms a step. What is left a step: the Jacobian
 (~0.2 ms, eight stacked small products; writing them out as (B,) expressions measured slower, 297
 against 260 us, and slowed the scalar Jacobian by 10 us), the covariance products (~0.17 ms) and the

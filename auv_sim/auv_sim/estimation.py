@@ -7,7 +7,7 @@ F = I + dt A (+ dt^2/2 A^2 for RK4), A = df/dx the analytic Jacobian of eq. 1-2 
 tests compare it with finite differences of Vehicle.dynamics). Update: pose (x y z phi theta psi,
 angles wrapped in the innovation) and optionally the body velocities (DVL u v w, gyro p q r), each
 with a chi-square Mahalanobis gate and a non-finite check (rejections counted), P - K H P covariance
-update (kalman_update: S inverted once, the Joseph form's algebra for the optimal gain), P kept
+update (kalman_update: one 6x6 solve, the Joseph form's algebra for the optimal gain), P kept
 symmetric. The Jacobian is analytic because the model's terms are simple (rotation partials, Kirchhoff Coriolis, |nu| nu damping, restoring): ~0.03 ms, where
 central differences would take 24 model evaluations (the bench's baseline, ~0.08 ms more).
 
@@ -82,7 +82,7 @@ def wrap_to_pi(a: np.ndarray) -> np.ndarray:
 
 # The three functions below are the filter's arithmetic for a stack of B filters (leading axis); the
 # scalar VehicleEkf calls them as a stack of one, auv_sim.batched_estimation with B runs, so each
-# run's numbers are its scalar filter's bit for bit (numpy's stacked matmul and inv make one BLAS /
+# run's numbers are its scalar filter's bit for bit (numpy's stacked matmul and solve make one BLAS /
 # LAPACK call per matrix, the same call for B = 1 and B = 128; sums are written out term by term).
 
 
@@ -127,20 +127,22 @@ def kalman_update(x: np.ndarray, p: np.ndarray, ys: np.ndarray, rows: slice, r: 
     (x+ (B, n), P+ (B, n, n), d2 (B,)) for the candidate innovation of ys (B, 6, m) with the smallest
     Mahalanobis distance d2 = y^T S^-1 y (the first on a tie); the caller gates on d2.
 
-    S^-1 (S = H P H^T + R) once, by np.linalg.inv (one LAPACK call per filter, ~2x faster than solving
-    for the 14 right-hand sides of H P and two candidates, measured at B = 128: 95 against 184 us),
-    then S^-1 H P (H P = P's rows, P symmetric) and S^-1 ys by products; the gain K = (S^-1 H P)^T,
-    x+ = x + K y, P+ = P - K H P symmetrised: for this optimal K the Joseph form
-    (I - K H) P (I - K H)^T + K R K^T is the same algebra at three more (n x n) products per filter.
+    One solve S [S^-1 H P, S^-1 ys] = [H P, ys] (S = H P H^T + R; H P = P's rows, P symmetric) serves
+    both candidates; the gain K = (S^-1 H P)^T, x+ = x + K y, P+ = P - K H P symmetrised: for this
+    optimal K the Joseph form (I - K H) P (I - K H)^T + K R K^T is the same algebra at three more
+    (n x n) products per filter. Not np.linalg.inv(S) then products, although that measured ~2x
+    faster at B = 128 (95 against 184 us): with it the 1e-16 of the DDS graph's quaternion round trip
+    grew to 1.6e-9 N in the thrusts within 1.5 s (tests/ros/test_launch_suite.py allows 1e-9; the
+    Joseph form with inv: 2.1e-9), with the solve it stays within the test's bound as before.
     """
-    b = len(x)
+    b, n = x.shape
     hp = p[:, rows]
-    s_inv = np.linalg.inv(p[:, rows, rows] + r)
-    w = ys * (s_inv @ ys)
+    sol = np.linalg.solve(p[:, rows, rows] + r, np.concatenate((hp, ys), axis=2))
+    w = ys * sol[:, :, n:]
     d2 = w[:, 0] + w[:, 1] + w[:, 2] + w[:, 3] + w[:, 4] + w[:, 5]  # (B, m)
     pick = (d2[:, 1] < d2[:, 0]).astype(np.intp) if ys.shape[2] == 2 else np.zeros(b, dtype=np.intp)
     run = np.arange(b)
-    k = (s_inv @ hp).transpose(0, 2, 1)
+    k = sol[:, :, :n].transpose(0, 2, 1)
     x_new = x + (k @ ys[run, :, pick][:, :, None])[:, :, 0]
     p_new = p - k @ hp
     return x_new, 0.5 * (p_new + p_new.transpose(0, 2, 1)), d2[run, pick]

@@ -17,7 +17,7 @@ as it is, the filter gated it, and when it was the first sample the filter start
 triple and gated every later sample (measured: 298 of 300, when the filter started at the first
 measurement). Each sample therefore uses the triple the filter finds more likely (the smaller
 Mahalanobis distance to its prediction), its angles on the prediction's branch (VehicleEkf.update_pose
-with either_triple: both candidates share the update's one inverse of S). Starting from the prior
+with either_triple: both candidates share the update's one 6x6 solve). Starting from the prior
 rather than from the first measurement also keeps the first estimate's pitch small: an estimate with |theta| > pi/2 would itself reach the controller node as the
 other triple (the in-process loop, fed the float estimate, would then no longer match DDS). The in-process loop (auv_eval.experiment.closed_loop)
 and the estimator node (auv_sim.nodes.estimator_node) both call it, so their estimates agree bit for
