@@ -7,7 +7,16 @@
     (measured: peers matched ~2 s sooner per run);
   - a 4 MiB shared-memory segment and a 4096-message port queue instead of 0.5 MiB / 512: the
     recorder takes ~17 messages per step, and a briefly descheduled reader otherwise overflows the
-    queue (a lost sample then waits for the writer's resend).
+    queue (a lost sample then waits for the writer's resend);
+  - writers (every reliable one: the lockstep streams) with a 50 ms NACK suppression and a 100 ms
+    heartbeat period instead of 0 and 3 s: with 0, every sample sent to a reliable reader in another
+    process re-arms the reader's NACK-suppression timer, which wakes the participant's event thread
+    (dds.ev) at once, so each write costs a thread wake-up per reader and usually preempts the
+    writing thread (measured on the paper_ideal/MRAFC graph: ~48 -> ~24 voluntary and ~28 -> ~7
+    involuntary context switches per lockstep step over the six processes; controller event thread
+    13.7 -> 1.3 wake-ups per step). A NACK for a sample sent less than 50 ms ago is ignored, so a
+    sample lost on shared memory is resent after the next heartbeat (<= 100 ms later) instead of
+    at once, and acknowledged samples leave the keep-all writer histories within 100 ms.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -40,5 +49,11 @@
         </builtin>
       </rtps>
     </participant>
+    <data_writer profile_name="auv_mrafc_writer" is_default_profile="true">
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+        <nackSupressionDuration><sec>0</sec><nanosec>50000000</nanosec></nackSupressionDuration>
+      </times>
+    </data_writer>
   </profiles>
 </dds>
