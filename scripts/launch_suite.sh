@@ -58,7 +58,7 @@ fi
 # The ROS wheels' start-up hook re-executes venv Python once and marks it; an inherited marker from
 # another venv breaks `import rclpy` in the children.
 unset _ROS_WHEELS_BOOTSTRAP_COMPLETE
-# Python for the scenario facts and the bag check: -P keeps the working directory off sys.path (run
+# Python for the bag check: -P keeps the working directory off sys.path (run
 # from the repository root, ./auv_eval would shadow the installed package).
 if command -v ros2 >/dev/null 2>&1; then
     mode="ros2"
@@ -176,7 +176,6 @@ on_exit() {
     local status=$?
     trap - EXIT INT TERM HUP
     cleaning=1
-    [ -n "${facts_pid:-}" ] && kill "$facts_pid" 2>/dev/null
     stop_all
     exit "$status"
 }
@@ -210,7 +209,12 @@ start() {
 scenario_file="$out/scenario.yaml"
 words="$(exe_cmd auv_eval auv-experiment)" || exit 2
 mapfile -t resolve_cmd <<< "$words"
-resolve_args=(resolve --scenario "$scenario" --profile "$profile" --controller "$controller" --out "$scenario_file")
+# Samples the run will have (N + 1), whether the controller runs every plant step and whether the
+# estimator is on: written by the same resolve call (one Python start-up, not two).
+facts_file="$out/logs/scenario_facts.txt"
+rm -f "$facts_file"
+resolve_args=(resolve --scenario "$scenario" --profile "$profile" --controller "$controller" --out "$scenario_file"
+              --facts "$facts_file")
 [ -n "$seed" ] && resolve_args+=(--seed "$seed")
 [ -n "$duration" ] && resolve_args+=(--duration "$duration")
 if ! "${resolve_cmd[@]}" "${resolve_args[@]}" > "$out/logs/resolve.log" 2>&1; then
@@ -220,24 +224,12 @@ if ! "${resolve_cmd[@]}" "${resolve_args[@]}" > "$out/logs/resolve.log" 2>&1; th
 fi
 cp "$scenario_file" "$run_dir/scenario.yaml"
 
-# Samples the run will have (N + 1), whether the controller runs every plant step and whether the
-# estimator is on: read in the background while the recorder starts (a Python start-up costs most of a second).
-facts_file="$out/logs/scenario_facts.txt"
-"${python_cmd[@]}" -c '
-import sys
-from auv_eval.experiment.scenario import read_resolved
-r = read_resolved(sys.argv[1])
-s = r.simulation
-print(s.n_steps + 1, "true" if round(s.control_period / s.dt) == 1 else "false", str(r.estimator.enabled).lower())' "$scenario_file" \
-    > "$facts_file" 2>>"$out/logs/resolve.log" &
-facts_pid=$!
-
 # ---------------------------------------------------------------- start the graph
-start recorder auv_eval recorder_node "bag_path:=$bag" "scenario_file:=$scenario_file"
-if ! wait "$facts_pid" || ! read -r n_samples every_step estimator_on < "$facts_file" || [ -z "${estimator_on:-}" ]; then
+if ! read -r n_samples every_step estimator_on < "$facts_file" || [ -z "${estimator_on:-}" ]; then
     echo "launch_suite: cannot read $scenario_file (see $out/logs/resolve.log)" >&2
     exit 2
 fi
+start recorder auv_eval recorder_node "bag_path:=$bag" "scenario_file:=$scenario_file"
 echo "launch_suite: $(basename "${scenario%.yaml}") / $controller, $n_samples samples, ROS_DOMAIN_ID=$ROS_DOMAIN_ID, nodes via $mode, out $out"
 # wait_for_recorder: every node's start-up gate also waits for the recorder's subscriptions, so
 # step 0 is recorded and the nodes can start while the recorder still does (its death is caught

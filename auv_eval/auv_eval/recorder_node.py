@@ -15,7 +15,11 @@ same values on both; a suite controller no longer sends them over DDS: six deliv
 no suite node reads), paired like the array. With the
 scenario's ``recording.tf`` on, /tf_static (once) and /tf (per sample) are written from each true
 odometry message (ros_runtime.cdr_codecs.TfEncoder: the bytes the simulator publishes where tf2_msgs
-exists; it is not among the ROS wheels on PyPI, so the recorder does not subscribe to them).
+exists; it is not among the ROS wheels on PyPI, so the recorder does not subscribe to them). A
+suite controller sends the topics only the recorder reads as one message per step on
+controller/records (ros_runtime.record_bundle); each part is handled as if it had arrived on its own
+topic, with the bundle's DDS source timestamp and publication sequence number (one bundle per
+thrusters/forces message, so the sequence pairing is unchanged).
 
 Namespace: the node starts in /auv unless ``-r __ns:=/NAME`` (a launch ``namespace``) moves it, and
 records the suite's topics of its namespace (relative names, topics.node_topics); the bag's topic
@@ -60,6 +64,7 @@ from auv_msgs_py.cdr_layout import CanonicalBytes, leading_time_ns
 from auv_msgs_py.qos import qos_settings
 from auv_msgs_py.recording_layout import RecordingConfig
 from auv_msgs_py.ros_runtime.cdr_codecs import ThrustArrayDecoder, TfEncoder, encode_float64
+from auv_msgs_py.ros_runtime.record_bundle import BUNDLE_TOPIC, decode_bundle
 from auv_msgs_py.ros_runtime.ros_arguments import refuse_undeclared
 from auv_msgs_py.topics import DEFAULT_NAMESPACE, TF_KEYS, THRUSTER_NAMES, TOPICS, TopicSpec, node_topics
 
@@ -189,6 +194,7 @@ class RecorderNode(Node):
             order = [n for n in order if n in topics]
             self._thrusts = ThrustArrayDecoder(t.name for t in scenario.vehicle.thrusters) \
                 if scenario is not None else ThrustArrayDecoder(THRUSTER_NAMES)
+        by_key: dict[str, Callable[[bytes, Any], None]] = {}
         for relative in order:
             spec = topics[relative]
             sub = self.create_subscription(spec.msg_class(), relative, _unused_callback,
@@ -196,6 +202,20 @@ class RecorderNode(Node):
             name = sub.topic_name  # resolved in the namespace, remaps applied: the bag's topic name
             self.writer.add_topic(name, spec.msg_type, spec.qos_key(realtime))
             self._entries.append((sub, sub.handle, self._handler_for(name, spec)))
+            by_key[spec.key] = self._entries[-1][2]
+        from std_msgs.msg import UInt8MultiArray
+
+        bundle_sub = self.create_subscription(UInt8MultiArray, BUNDLE_TOPIC, _unused_callback,
+                                              QoSProfile(history=HistoryPolicy.KEEP_ALL,
+                                                         reliability=ReliabilityPolicy.RELIABLE), raw=True)
+
+        def bundle(data: bytes, info: Any) -> None:
+            for key, part in decode_bundle(data):
+                handler = by_key.get(key)
+                if handler is not None:  # a part the layout does not record
+                    handler(part, info)
+
+        self._entries.insert(0, (bundle_sub, bundle_sub.handle, bundle))
         self._wait_set = _rclpy.WaitSet(len(self._entries), 0, 0, 0, 0, 0, self.context.handle)
         self.get_logger().info(
             f"recording {len(topics)} topics of {self.get_namespace()} ({time_mode}) to {bag_path}, "

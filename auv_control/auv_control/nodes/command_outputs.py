@@ -7,8 +7,11 @@ thrusters:<names>), <ns>/thruster_manager/input_stamped (WrenchStamped in the bo
 the frame convention; uuv_simulator's thruster-manager input, remappable with --ros-args -r),
 <ns>/thrusters/forces_stamped (JointState effort), the per-thruster cmd_thrust topics, and
 the three controller-internal topics (those two groups can be switched off: parameters
-publish_cmd_thrust, publish_internals). Every value goes through safety.output_guard first; the
-command statistics (loop rate, saturation) count what was published.
+publish_cmd_thrust, publish_internals). With ``bundle`` (a lockstep suite run with its recorder:
+parameter record_bundle) the topics only the recorder reads there (everything but thrusters/forces)
+go out as one message per step on controller/records (ros_runtime.record_bundle), which the recorder
+writes back to their topics. Every value goes through safety.output_guard first; the command
+statistics (loop rate, saturation) count what was published.
 """
 from __future__ import annotations
 
@@ -24,6 +27,7 @@ from auv_msgs_py.ros_runtime.cdr_codecs import (
     encode_float64,
     thrust_joint_state_encoder,
 )
+from auv_msgs_py.ros_runtime.record_bundle import BUNDLE_TOPIC, BundleEncoder
 from auv_msgs_py.ros_runtime.lockstep_gate import PublisherReaders
 from auv_msgs_py.ros_runtime.participant import Participant
 from auv_msgs_py.ros_runtime.qos_profiles import topic_qos
@@ -39,23 +43,29 @@ class CommandOutputs:
     """Lifecycle publishers and pre-built encoders of the command topics (created at configuration)."""
 
     def __init__(self, run: Participant, allocation: Any, time_mode: str, cmd_topics: tuple[str, ...],
-                 body_frame: str, convention: str, wrench_output: str, internals: bool = True) -> None:
+                 body_frame: str, convention: str, wrench_output: str, internals: bool = True,
+                 bundle: bool = False) -> None:
         from geometry_msgs.msg import WrenchStamped
         from sensor_msgs.msg import JointState
-        from std_msgs.msg import Float64, Float64MultiArray
+        from std_msgs.msg import Float64, Float64MultiArray, UInt8MultiArray
 
         out = run.output
         self.pubs: dict[str, Any] = {
             "thruster_forces": out(Float64MultiArray, topic_name("thruster_forces"),
-                                   topic_qos("thruster_forces", time_mode), lifecycle=True),
-            "commanded_wrench": out(WrenchStamped, topic_name("commanded_wrench"),
-                                    topic_qos("commanded_wrench", time_mode), lifecycle=True),
-            "thruster_forces_stamped": out(JointState, topic_name("thruster_forces_stamped"),
-                                           topic_qos("thruster_forces_stamped", time_mode), lifecycle=True),
-        }
+                                   topic_qos("thruster_forces", time_mode), lifecycle=True)}
         self.internals = internals  # publish the law's internals (not in a standard-layout suite run)
-        for key in INTERNAL_TOPIC_KEYS if internals else ():
-            self.pubs[key] = out(JointState, topic_name(key), topic_qos(key, time_mode), lifecycle=True)
+        keys = ("commanded_wrench", "thruster_forces_stamped", *(INTERNAL_TOPIC_KEYS if internals else ()))
+        #: the bundle's parts of the current command (bundle mode), else None
+        self._parts: list[tuple[str, bytes]] | None = [] if bundle else None
+        self._bundle = BundleEncoder()
+        if bundle:
+            self.pubs["record_bundle"] = out(UInt8MultiArray, BUNDLE_TOPIC, topic_qos("thruster_forces", time_mode),
+                                             lifecycle=True)
+        else:
+            types = {"commanded_wrench": WrenchStamped}
+            for key in keys:
+                self.pubs[key] = out(types.get(key, JointState), topic_name(key), topic_qos(key, time_mode),
+                                     lifecycle=True)
         self.cmd_pubs = [out(Float64, t, topic_qos("thruster_cmd_thrust", time_mode), lifecycle=True)
                          for t in cmd_topics]
         names = tuple(allocation.names)
@@ -106,9 +116,10 @@ class CommandOutputs:
             plan = self._plan
             if plan is None or not plan.matches(law, internals):
                 plan = self._plan = InternalTopicPlan(law, internals)
-                self._plan_encoders = [(self.pubs[key], self._encoder(key, *plan.labels[key])) for key in plan.labels]
-            for (pub, encoder), (_key, values) in zip(self._plan_encoders, plan.values(internals)):
-                pub.publish(encoder.encode(values, stamp_ns))
+                self._plan_encoders = [(key, self._encoder(key, *plan.labels[key])) for key in plan.labels]
+            for (key, encoder), (_key, values) in zip(self._plan_encoders, plan.values(internals)):
+                self._emit(key, encoder.encode(values, stamp_ns))
+        self._flush()
         return cmd
 
     def _encoder(self, key: str, labels: tuple[str, ...], frame_id: str) -> JointStateEncoder:
@@ -121,15 +132,29 @@ class CommandOutputs:
     def publish_zero(self, stamp_ns: int) -> GuardedCommand:
         cmd = self.guard.zero()
         self._send(cmd, stamp_ns)
+        self._flush()
         return cmd
+
+    def _emit(self, key: str, data: bytes) -> None:
+        """Publish ``data`` on topic ``key``, or add it to this command's bundle."""
+        if self._parts is None:
+            self.pubs[key].publish(data)
+        else:
+            self._parts.append((key, data))
+
+    def _flush(self) -> None:
+        """Bundle mode: publish this command's bundle (one per command, as thrusters/forces)."""
+        if self._parts:
+            self.pubs["record_bundle"].publish(self._bundle.encode(self._parts))
+            self._parts = []
 
     def _send(self, cmd: GuardedCommand, stamp_ns: int) -> None:
         f = cmd.thrusts
         pubs = self.pubs
         pubs["thruster_forces"].publish(self._thrust.encode(f))
         wrench = cmd.wrench if self.convention == "NED" else np.array(wrench_numbers(cmd.wrench.tolist(), "ENU"))
-        pubs["commanded_wrench"].publish(self._wrench.encode(wrench, stamp_ns))
-        pubs["thruster_forces_stamped"].publish(self._record.encode(f, stamp_ns))
+        self._emit("commanded_wrench", self._wrench.encode(wrench, stamp_ns))
+        self._emit("thruster_forces_stamped", self._record.encode(f, stamp_ns))
         if self.cmd_pubs:
             for pub, value in zip(self.cmd_pubs, f.tolist()):
                 pub.publish(encode_float64(value))

@@ -163,7 +163,7 @@ class ControllerNode(SuiteNode, LifecycleNode):
         self.policy.outputs = CommandOutputs(self.run, self.policy.vehicle.allocation, s.time_mode,
                                              s.cmd_topics if s.publish_cmd_thrust else (),
                                              s.frames.child_frame_id.decode(), s.frames.convention, s.wrench_output,
-                                             internals=s.publish_internals)
+                                             internals=s.publish_internals, bundle=s.record_bundle)
         return TransitionCallbackReturn.SUCCESS
 
     def on_activate(self, state: Any) -> Any:

@@ -124,6 +124,9 @@ PARAMETERS: tuple[Param, ...] = (
                                       "recorder writes them from thrusters/forces)"),
     Param("publish_internals", True, "the law's internal topics: reference model, memberships, adaptive-gain norms "
                                      "(with a scenario: only if its recording layout has them)"),
+    Param("record_bundle", True, "lockstep suite run with its recorder (wait_for_recorder): the topics only the "
+                                 "recorder reads (commanded wrench, stamped thrusts, internals) as one message per "
+                                 "step on controller/records, which the recorder writes back to their topics"),
     Param("diagnostics_period", -1.0, "s between /diagnostics reports (0 = none; -1 = 1 s, none in lockstep "
                                       "autostart runs)", _finite),
     Param("hardware_id", "", "DiagnosticStatus.hardware_id ('' = the vehicle name)"),
@@ -184,6 +187,7 @@ class ControllerSettings:
     publish_cmd_thrust: bool
     publish_internals: bool
     executor: str
+    record_bundle: bool = False  # the recorder-only outputs as one message per step (record_bundle.py)
     estimator: bool = False  # the scenario's estimator is on: feedback from odometry/filtered
 
     @property
@@ -293,4 +297,6 @@ def read_settings(node: Any) -> ControllerSettings:
         estop_topic=v["estop_topic"], input_qos=v["input_qos"], unwrap_reference=v["unwrap_reference"],
         thruster_topic_names=tuple(topic_names), cmd_topics=cmd_topics, publish_cmd_thrust=cmd_thrust,
         publish_internals=internals,
+        record_bundle=bool(v["record_bundle"]) and scenario is not None and mode == "lockstep"
+        and common.wait_for_recorder,
         executor=v["executor"] or ("lean" if scenario is not None else "standard"), estimator=estimator)

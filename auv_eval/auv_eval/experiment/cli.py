@@ -77,6 +77,9 @@ def build_parser() -> argparse.ArgumentParser:
     res = sub.add_parser("resolve", help="write the resolved scenario file (what the nodes read)")
     _scenario_arguments(res, CONTROLLER_CHOICES[:-1])
     res.add_argument("--out", required=True, type=Path, help="resolved scenario file to write")
+    res.add_argument("--facts", type=Path, default=None,
+                     help="also write one line 'SAMPLES EVERY_STEP ESTIMATOR' of the resolved file here "
+                          "(scripts/launch_suite.sh: saves a Python start-up per run)")
     sub.add_parser("list", help="list the shipped scenarios")
     from ..sweeps.cli_arguments import add_sweep_arguments
 
@@ -105,8 +108,22 @@ def _cmd_resolve(args: argparse.Namespace) -> int:
 
     sc = resolve_scenario(args.scenario, _profile(args), _overrides(args, args.controller))
     write_resolved(sc, args.out)
+    if args.facts is not None:
+        args.facts.write_text(launch_facts(args.out) + "\n")
     print(str(args.out))
     return 0
+
+
+def launch_facts(path: Path) -> str:
+    """What scripts/launch_suite.sh needs of resolved file ``path``: the number of samples (N + 1),
+    whether the controller runs every plant step and whether the estimator is on ('true'/'false'),
+    read back from the file as the nodes will read it."""
+    from .scenario import read_resolved
+
+    r = read_resolved(path)
+    s = r.simulation
+    every_step = round(s.control_period / s.dt) == 1
+    return f"{s.n_steps + 1} {str(every_step).lower()} {str(r.estimator.enabled).lower()}"
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
