@@ -270,8 +270,10 @@ def graph_lockstep(sc: Path, controller: str, duration: float, work: Path) -> di
     names = sorted({n for _, c in series for n in c})
     cpu_us = {n: 1e6 * (_cpu_at(series, n, t1 if n != "recorder_node" else float("inf")) - _cpu_at(series, n, t0))
               / max(steps, 1) for n in names}
+    # records that came in the controller's bundles (one delivery each) are counted under their topics
+    delivered = counts["total_received"] - counts.get("bundle_parts_received", 0) + counts.get("bundles_received", 0)
     return {"steps": steps, "seconds": seconds, "steps_per_s": steps / seconds, "realtime_factor": steps * dt / seconds,
-            "wall_total_s": wall_total, "messages": counts["total_written"], "delivered": counts["total_received"],
+            "wall_total_s": wall_total, "messages": counts["total_written"], "delivered": delivered,
             "cpu_us_per_step": cpu_us}
 
 

@@ -33,7 +33,8 @@ Scenario.topic_keys, with its vehicle's thruster names for the per-thruster topi
 ``flush_period`` (1.0 s: MCAP chunk close period = what a SIGKILL can lose), ``counts_file``
 (default ``<bag>_counts.json``, rewritten at every flush; it also keeps the publisher's wall time
 of the first and last /clock, ``clock_source_first_ns`` / ``clock_source_last_ns``, for speed
-measurements), ``record_diagnostics`` (true; /diagnostics carries the nodes' health messages,
+measurements, and ``bundles_received`` / ``bundle_parts_received``: the controller's record bundles
+and the records they carried, counted under their topics in ``received``), ``record_diagnostics`` (true; /diagnostics carries the nodes' health messages,
 whose number depends on the nodes, not on the simulation), ``batch_period`` (0.005 s; with the
 process niceness DEFAULT_NICENESS it keeps the recorder off the lockstep critical path),
 ``live_port`` (0 = off: a Foxglove WebSocket server on 127.0.0.1:PORT streaming what it records of
@@ -209,8 +210,13 @@ class RecorderNode(Node):
                                               QoSProfile(history=HistoryPolicy.KEEP_ALL,
                                                          reliability=ReliabilityPolicy.RELIABLE), raw=True)
 
+        extra = self.writer.extra
+
         def bundle(data: bytes, info: Any) -> None:
-            for key, part in decode_bundle(data):
+            parts = decode_bundle(data)
+            extra["bundles_received"] = extra.get("bundles_received", 0) + 1
+            extra["bundle_parts_received"] = extra.get("bundle_parts_received", 0) + len(parts)
+            for key, part in parts:
                 handler = by_key.get(key)
                 if handler is not None:  # a part the layout does not record
                     handler(part, info)
