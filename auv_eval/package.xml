@@ -12,6 +12,7 @@
   <exec_depend>auv_guidance</exec_depend>
   <exec_depend>auv_control</exec_depend>
   <depend>rclpy</depend>
+  <exec_depend>std_msgs</exec_depend>  <!-- the controller's record bundle (std_msgs/UInt8MultiArray) -->
   <!-- launch/*.launch.py (ros2 launch) -->
   <exec_depend>launch</exec_depend>
   <exec_depend>launch_ros</exec_depend>
