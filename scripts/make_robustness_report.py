@@ -107,6 +107,12 @@ def pm(c: dict[str, Any]) -> str:
     return fmt(s["mean"]) if s["n"] <= 1 else f"{fmt(s['mean'])} ± {fmt(s['std'], 2)}"
 
 
+def sat_pct(c: dict[str, Any]) -> str:
+    """The cell's mean share of samples with a thruster at its limit, in %."""
+    sat = c["metrics"]["saturation_fraction"]["mean"]
+    return "-" if sat is None else f"{100 * sat:.1f}"
+
+
 def paired_change(on: Doc, off: Doc, law: str) -> tuple[float, float, int] | None:
     """(mean of off - on over the seeds both ran, its standard error, n) of the position RMS."""
     def by_seed(doc: Doc) -> dict[int, float]:
@@ -181,9 +187,8 @@ def scenario_table(fair: list[Fair]) -> list[str]:
             c = cell(on, law)
             m = c["metrics"]
             axes = " / ".join(fmt(m[f"rms.{a}"]["median"]) for a in "xyz")
-            sat = m["saturation_fraction"]["mean"]
             lines.append(f"| {scenario} | {law.upper()} | {c['n_runs']}{' (seed-indep.)' if c['seed_independent'] else ''}"
-                         f" | {c['n_lost']} | {pm(c)} | {fmt(pos(c))} | {axes} | {'-' if sat is None else f'{100 * sat:.1f}'}"
+                         f" | {c['n_lost']} | {pm(c)} | {fmt(pos(c))} | {axes} | {sat_pct(c)}"
                          f" | {reading_row(scenario, law, on, ideal)} |")
     return lines
 
@@ -204,14 +209,12 @@ def estimator_table(fair: list[Fair]) -> list[str]:
     """Each law with the estimator on (the profile's choice) and off (the noisy measurement fed back), paired."""
     lines = ["| scenario | law | estimator on: mean ± std (m) | sat % | off: mean ± std (m) | sat % | reading |",
              "|---|---|---|---|---|---|---|"]
-    sat = lambda c: "-" if c["metrics"]["saturation_fraction"]["mean"] is None \
-        else f"{100 * c['metrics']['saturation_fraction']['mean']:.1f}"  # noqa: E731
     for scenario, on, _, raw in fair:
         if raw is None or isinstance(on, str) or isinstance(raw, str):
             continue
         for law in raw["sweep"]["controllers"]:
             a, b = cell(on, law), cell(raw, law)
-            lines.append(f"| {scenario} | {law.upper()} | {pm(a)} | {sat(a)} | {pm(b)} | {sat(b)} | "
+            lines.append(f"| {scenario} | {law.upper()} | {pm(a)} | {sat_pct(a)} | {pm(b)} | {sat_pct(b)} | "
                          f"{reading_paired(paired_change(on, raw, law), pos(a, 'mean'), 'estimator')} |")
     return lines
 

@@ -42,7 +42,8 @@ def main() -> int:
                 m = run_metrics(scenario, law, result, parts)
                 rms, mx = m["rms"], m["max_abs"]
                 rms3 = math.sqrt(sum(rms[a] ** 2 for a in "xyz"))
-                ideal.setdefault(law, rms3) if name == "paper_ideal" else None
+                if name == "paper_ideal":
+                    ideal[law] = rms3
                 ratio = "" if name == "paper_ideal" else f"{rms3 / ideal[law]:.2f}"
                 print(f"| {profile} | `{name}` | {law} | {rms['x']:.4f} | {rms['y']:.4f} | {rms['z']:.4f} | {rms3:.4f} | "
                       f"{ratio} | {mx['x']:.3f} / {mx['y']:.3f} / {mx['z']:.3f} | {m['saturation_fraction']:.3f} | "

@@ -65,7 +65,7 @@ from auv_msgs_py.cdr_layout import CanonicalBytes, leading_time_ns
 from auv_msgs_py.qos import qos_settings
 from auv_msgs_py.recording_layout import RecordingConfig
 from auv_msgs_py.ros_runtime.cdr_codecs import ThrustArrayDecoder, TfEncoder, encode_float64
-from auv_msgs_py.ros_runtime.record_bundle import BUNDLE_TOPIC, decode_bundle
+from auv_msgs_py.ros_runtime.record_bundle import BUNDLE_QOS_KEY, BUNDLE_TOPIC, decode_bundle
 from auv_msgs_py.ros_runtime.ros_arguments import refuse_undeclared
 from auv_msgs_py.topics import DEFAULT_NAMESPACE, TF_KEYS, THRUSTER_NAMES, TOPICS, TopicSpec, node_topics
 
@@ -206,9 +206,9 @@ class RecorderNode(Node):
             by_key[spec.key] = self._entries[-1][2]
         from std_msgs.msg import UInt8MultiArray
 
+        # the controller sends bundles in lockstep only: the lockstep reader QoS of their topic
         bundle_sub = self.create_subscription(UInt8MultiArray, BUNDLE_TOPIC, _unused_callback,
-                                              QoSProfile(history=HistoryPolicy.KEEP_ALL,
-                                                         reliability=ReliabilityPolicy.RELIABLE), raw=True)
+                                              subscription_qos(TOPICS[BUNDLE_QOS_KEY], False), raw=True)
 
         extra = self.writer.extra
 

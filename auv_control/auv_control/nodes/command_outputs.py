@@ -27,7 +27,7 @@ from auv_msgs_py.ros_runtime.cdr_codecs import (
     encode_float64,
     thrust_joint_state_encoder,
 )
-from auv_msgs_py.ros_runtime.record_bundle import BUNDLE_TOPIC, BundleEncoder
+from auv_msgs_py.ros_runtime.record_bundle import BUNDLE_QOS_KEY, BUNDLE_TOPIC, BundleEncoder
 from auv_msgs_py.ros_runtime.lockstep_gate import PublisherReaders
 from auv_msgs_py.ros_runtime.participant import Participant
 from auv_msgs_py.ros_runtime.qos_profiles import topic_qos
@@ -59,7 +59,7 @@ class CommandOutputs:
         self._parts: list[tuple[str, bytes]] | None = [] if bundle else None
         self._bundle = BundleEncoder()
         if bundle:
-            self.pubs["record_bundle"] = out(UInt8MultiArray, BUNDLE_TOPIC, topic_qos("thruster_forces", time_mode),
+            self.pubs["record_bundle"] = out(UInt8MultiArray, BUNDLE_TOPIC, topic_qos(BUNDLE_QOS_KEY, time_mode),
                                              lifecycle=True)
         else:
             types = {"commanded_wrench": WrenchStamped}

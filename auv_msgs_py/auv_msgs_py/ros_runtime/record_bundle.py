@@ -19,6 +19,8 @@ from typing import Sequence
 #: Node-relative topic name and type of the bundle (not a topic of the contract table: no bag holds it).
 BUNDLE_TOPIC = "controller/records"
 BUNDLE_TYPE = "std_msgs/msg/UInt8MultiArray"
+#: The bundle travels with the QoS of thrusters/forces (one bundle per command, lockstep only).
+BUNDLE_QOS_KEY = "thruster_forces"
 
 _U32 = struct.Struct("<I")
 _HEADER = b"\x00\x01\x00\x00"  # CDR, little endian
