@@ -10,6 +10,7 @@ scenarios:
   - paper_noise            # sensor noise k = 0.15 (Table III)
   - paper_noise_0p7        # the paper's noise limit runs (Fig. 16)
   - paper_noise_1p0
+  - robust_navigation_noise  # independent Gaussian errors per state (position fix, AHRS, DVL, gyro)
   - paper_disturbance      # wave pulse 0.4 (Table II)
   - paper_disturbance_1p2  # the paper's "unstable" pulse (Fig. 11)
   # The plant != design model scenarios (issue 12 item 3, the `plant:` section; seed-independent)
