@@ -118,3 +118,11 @@ def test_output_files(tmp_path: Path) -> None:
         cells = [c for c in outcome.cells if c["controller"] == lim["controller"]]
         assert lim["levels"] == [0.05, 0.5, 4.0]
         assert lim["lost_fractions"] == [c["lost_fraction"] for c in cells]
+
+
+def test_noise_axis_label_names_what_the_level_scales() -> None:
+    from auv_eval.sweeps.sweep_plots import GAUSSIAN_NOISE_TITLE, axis_label
+
+    assert axis_label("noise_level", "paper_noise", "paper") == "noise level k"  # the paper model's gain
+    assert axis_label("noise_level", "robust_navigation_noise", "default") == GAUSSIAN_NOISE_TITLE
+    assert axis_label("parameter_level", "robust_mismatch", "default", "mismatch_level") == "mismatch_level"

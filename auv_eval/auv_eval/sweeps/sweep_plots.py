@@ -16,6 +16,8 @@ if TYPE_CHECKING:
     from .outcome import SweepOutcome
 
 AXIS_TITLES = {"disturbance_amplitude": "wave-pulse amplitude f (N, N m)", "noise_level": "noise level k"}
+#: The noise axis of a scenario whose noise model is gaussian: the level scales every standard deviation.
+GAUSSIAN_NOISE_TITLE = "noise scale s (x every gaussian std)"
 COLORS = {"lqr": "tab:blue", "mrac": "tab:orange", "mrafc": "tab:green"}
 UNITS = {"x": "m", "y": "m", "z": "m", "phi": "rad", "theta": "rad", "psi": "rad"}
 RMS_PANELS: tuple[tuple[str, str], ...] = (
@@ -35,8 +37,20 @@ def _pyplot() -> Any:
     return plt
 
 
+def axis_label(axis: str, scenario: str, profile: str, parameter_name: str | None = None) -> str:
+    """The x-axis title of a swept axis; the noise axis says what its level scales (the paper model's
+    gain k, or a scale on a gaussian model's standard deviations), read from the scenario."""
+    if axis == "noise_level":
+        from ..experiment.scenario import resolve_scenario
+
+        if resolve_scenario(scenario, profile).noise.model.model == "gaussian":
+            return GAUSSIAN_NOISE_TITLE
+    return AXIS_TITLES.get(axis) or parameter_name or axis
+
+
 def _title(outcome: "SweepOutcome", axis: str) -> str:
-    return AXIS_TITLES.get(axis) or outcome.spec.axis_title(axis)
+    spec = outcome.spec
+    return axis_label(axis, spec.scenario, spec.profile, spec.axis_title(axis))
 
 
 def _series(outcome: "SweepOutcome", axis: str) -> list[tuple[str, str, list[dict[str, Any]]]]:
@@ -150,7 +164,8 @@ def stability_overview(documents: Sequence[tuple[str, dict[str, Any]]], path: Pa
         top.legend(fontsize=7, loc="center right")
         bottom.set_yscale("log")
         bottom.set_ylabel("position RMS (m): mean, min-max")
-        bottom.set_xlabel(AXIS_TITLES.get(axis) or spec["parameter"]["name"])
+        bottom.set_xlabel(axis_label(axis, spec["scenario"], spec["profile"],
+                                     spec["parameter"]["name"] if spec["parameter"] else None))
         for ax in (top, bottom):
             ax.grid(True, which="both", alpha=0.3)
     fig.suptitle(f"lost = diverged or position RMS > {documents[0][1]['sweep']['lost_position_rms']:g} m (dashed); "
