@@ -6,17 +6,12 @@ start-up marker removed from their environment, and are stopped (SIGINT, then SI
 """
 from __future__ import annotations
 
-import os
-import tempfile
 from typing import Iterator
 
 import pytest
 
 from node_test_helpers import Peer
 from ros_fixtures import ros_env, scenario, start_node  # noqa: F401 - fixtures used by the tests
-
-_CACHE = tempfile.mkdtemp(prefix="auv_mrafc_lmi_cache_nodes_")
-os.environ.setdefault("AUV_MRAFC_CACHE_DIR", _CACHE)
 
 
 @pytest.fixture

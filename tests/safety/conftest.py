@@ -2,16 +2,12 @@
 (stopped at teardown), a test-side rclpy peer in its own Context, resolved scenario files."""
 from __future__ import annotations
 
-import os
-import tempfile
 from typing import Iterator
 
 import pytest
 
 from ros_fixtures import ros_env, scenario, start_node  # noqa: F401 - fixtures used by the tests
 from safety_test_helpers import Peer
-
-os.environ.setdefault("AUV_MRAFC_CACHE_DIR", tempfile.mkdtemp(prefix="auv_mrafc_lmi_cache_safety_"))
 
 
 @pytest.fixture
