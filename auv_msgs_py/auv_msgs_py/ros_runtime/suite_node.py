@@ -15,7 +15,7 @@ move with it. A parameter-file section keyed by the bare node name is refused be
 """
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Callable
 
 from auv_msgs_py.config_loading import ConfigError
 from auv_msgs_py.topics import DEFAULT_NAMESPACE, topic_name
@@ -82,6 +82,13 @@ class SuiteNode:
         self.common = common = declare_common(node)
         self.run.patience = common.step_timeout
         return common
+
+    def join_scenario(self, node: Any, read: Callable[[str], Any], follows_clock: bool = True) -> Any:
+        """join_run, then the scenario file read by ``read`` (a validated scenario with ``simulation``)
+        and ``self.time_mode`` declared against its simulation.time_mode; returns the scenario."""
+        scenario = read(self.join_run(node, follows_clock).scenario_file)
+        self.time_mode = declare_time_mode(node, scenario.simulation.time_mode)
+        return scenario
 
 
 def declare_time_mode(node: Any, scenario_mode: str) -> str:

@@ -38,7 +38,7 @@ from auv_msgs_py.ros_runtime.lead_pacing import declare_lead_parameters
 from auv_msgs_py.ros_runtime.node_main import run_node
 from auv_msgs_py.ros_runtime.qos_profiles import topic_qos
 from auv_msgs_py.ros_runtime.scenario_params import declare_frame_convention
-from auv_msgs_py.ros_runtime.suite_node import StepSamplePublisher, declare_time_mode
+from auv_msgs_py.ros_runtime.suite_node import StepSamplePublisher
 from auv_msgs_py.topics import topic_name
 
 from ..step_semantics import external_wrench
@@ -56,18 +56,15 @@ class DisturbanceNode(StepSamplePublisher):
     def _setup(self, node: Any) -> None:
         from geometry_msgs.msg import WrenchStamped
 
-        common = self.join_run(node)
-        scenario = read_sim_scenario(common.scenario_file)
-        sim = scenario.simulation
-        mode = declare_time_mode(node, sim.time_mode)
-        self.time_mode = mode
+        scenario = self.join_scenario(node, read_sim_scenario)
+        sim, mode = scenario.simulation, self.time_mode
         self.disturbance = scenario.disturbance_model()
         self.dt_ns = sim.dt_ns
         self.n_steps = sim.n_steps
         lead = declare_lead_parameters(node, mode, "the wrench of step k + lead_steps")
         self.poll_period = lead.poll_period
         self.lead = lead.lead
-        rec = 1 if common.wait_for_recorder else 0
+        rec = 1 if self.common.wait_for_recorder else 0
         self.readers = (1 + rec, "simulator" + (" + recorder" if rec else ""))
         frames = declare_frame_convention(node)
         self.encoder = WrenchStampedEncoder(frames.body_frame, convention=frames.convention)

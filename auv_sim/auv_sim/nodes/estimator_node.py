@@ -40,7 +40,7 @@ from auv_msgs_py.ros_runtime.lockstep_gate import PublisherReaders
 from auv_msgs_py.ros_runtime.node_main import EXIT_DIVERGED, EXIT_OK, EXIT_RUNTIME_ERROR, run_node
 from auv_msgs_py.ros_runtime.qos_profiles import topic_qos
 from auv_msgs_py.ros_runtime.scenario_params import declare_frame_convention
-from auv_msgs_py.ros_runtime.suite_node import SuiteNode, declare_time_mode
+from auv_msgs_py.ros_runtime.suite_node import SuiteNode
 from auv_msgs_py.topics import topic_name
 
 from ..vehicle import Vehicle
@@ -58,10 +58,8 @@ class EstimatorNode(SuiteNode):
         from nav_msgs.msg import Odometry
         from std_msgs.msg import Float64MultiArray
 
-        common = self.join_run(node)
-        scenario = read_sim_scenario(common.scenario_file)
+        scenario = self.join_scenario(node, read_sim_scenario)
         sim = scenario.simulation
-        self.time_mode = declare_time_mode(node, sim.time_mode)
         vehicle = Vehicle(scenario.vehicle)
         self.stage = scenario.estimator.stage(vehicle, sim.dt_ns * 1e-9, np.array(sim.initial_state))
         self.dt_ns, self.n_steps = sim.dt_ns, sim.n_steps

@@ -46,7 +46,7 @@ from auv_msgs_py.ros_runtime.node_main import EXIT_OK, run_node
 from auv_msgs_py.ros_runtime.qos_profiles import topic_qos
 from auv_msgs_py.ros_runtime.realtime_scheduling import RealtimeLoop, declare_realtime_settings, node_logger
 from auv_msgs_py.ros_runtime.scenario_params import declare_frame_convention
-from auv_msgs_py.ros_runtime.suite_node import SuiteNode, declare_time_mode
+from auv_msgs_py.ros_runtime.suite_node import SuiteNode
 from auv_msgs_py.topics import topic_name
 
 from ..step_semantics import published_measurement
@@ -63,11 +63,8 @@ class NoiseNode(SuiteNode):
     def _setup(self, node: Any) -> None:
         from nav_msgs.msg import Odometry
 
-        common = self.join_run(node)
-        scenario = read_sim_scenario(common.scenario_file)
-        sim = scenario.simulation
-        mode = declare_time_mode(node, sim.time_mode)
-        self.time_mode = mode
+        scenario = self.join_scenario(node, read_sim_scenario)
+        sim, mode = scenario.simulation, self.time_mode
         self.realtime = declare_realtime_settings(node)
         self._loop: RealtimeLoop | None = None
         self.noise = scenario.noise_model()

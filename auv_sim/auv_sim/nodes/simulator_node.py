@@ -90,7 +90,7 @@ from auv_msgs_py.ros_runtime.realtime_scheduling import (
 )
 from auv_msgs_py.ros_runtime.scenario_params import declare_frame_convention, declare_typed
 from auv_msgs_py.ros_runtime.wire_conventions import wrench_from_numbers
-from auv_msgs_py.ros_runtime.suite_node import SuiteNode, declare_time_mode
+from auv_msgs_py.ros_runtime.suite_node import SuiteNode
 from auv_msgs_py.topics import topic_name
 
 from ..plant_perturbation import build_plant
@@ -112,10 +112,8 @@ class SimulatorNode(SuiteNode):
     NODE_NAME = NODE_NAME
 
     def _setup(self, node: Any) -> None:
-        common = self.join_run(node, follows_clock=False)
-        scenario = read_sim_scenario(common.scenario_file)
-        sim = scenario.simulation
-        mode = declare_time_mode(node, sim.time_mode)
+        scenario = self.join_scenario(node, read_sim_scenario, follows_clock=False)
+        sim, mode = scenario.simulation, self.time_mode
         factor = declare_typed(node, "realtime_factor", 1.0, "realtime: simulated s per wall s", True)
         if not factor > 0.0:
             raise ConfigError("realtime_factor", f"must be > 0, got {factor!r}")
@@ -124,7 +122,6 @@ class SimulatorNode(SuiteNode):
         self.wait_every_step = declare_typed(node, "wait_every_step", False,
                                              "lockstep: wait for the command on every step", True)
         self.realtime = declare_realtime_settings(node)
-        self.time_mode = mode
         self.realtime_factor = factor
         self.vehicle = Vehicle(scenario.vehicle)
         self.plant = build_plant(self.vehicle, sim.integrator, scenario.plant, sim.seed)
@@ -134,7 +131,7 @@ class SimulatorNode(SuiteNode):
         self.n_steps = sim.n_steps
         self.every = sim.control_every
         self.x = np.array(sim.initial_state, dtype=np.float64)
-        rec = 1 if common.wait_for_recorder else 0
+        rec = 1 if self.common.wait_for_recorder else 0
         authors = scenario.noise.mode == "authors"
         self.n_odom = n_odom if n_odom >= 0 else 1 + (1 if authors else 0) + rec
         self.n_clock = n_clock if n_clock >= 0 else 2 + rec
