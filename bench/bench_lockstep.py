@@ -317,41 +317,50 @@ def nodes_only_lockstep(sc: Path, controller: str, duration: float) -> dict[str,
     return {"steps": steps, "seconds": seconds, "steps_per_s": steps / seconds, "realtime_factor": steps * 0.005 / seconds}
 
 
-def listen_clock(seconds: float) -> None:
-    """First and last /clock (stamp, DDS source timestamp) until quiet for 2 s after data."""
+def _raw_samples(msg_class: Any, topic: str, qos: Any, node_name: str, seconds: float) -> Any:
+    """(stamp ns, DDS source timestamp ns) of each raw sample on ``topic``, for up to ``seconds`` or
+    until quiet for 2 s after data (a plain wait-set loop in its own rclpy context)."""
     import rclpy
     from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
-    from rclpy.qos import qos_profile_sensor_data
-    from rosgraph_msgs.msg import Clock
 
     from auv_msgs_py.cdr_layout import leading_time_ns
 
     rclpy.init()
-    node = rclpy.create_node("bench_clock_listener")
-    sub = node.create_subscription(Clock, "/clock", lambda _m: None, qos_profile_sensor_data, raw=True)
+    node = rclpy.create_node(node_name)
+    sub = node.create_subscription(msg_class, topic, lambda _m: None, qos, raw=True)
     ws = _rclpy.WaitSet(1, 0, 0, 0, 0, 0, node.context.handle)
-    first = last = None
     end = time.monotonic() + seconds
     last_data = None
-    while time.monotonic() < end:
-        ws.clear_entities()
-        ws.add_subscription(sub.handle)
-        ws.wait(200_000_000)
-        got = False
-        while (taken := sub.handle.take_message(sub.msg_type, True)) is not None:
-            pair = (leading_time_ns(taken[0]), int(taken[1]["source_timestamp"]))
-            first = first or pair
-            last = pair
-            got = True
-        if got:
-            last_data = time.monotonic()
-        elif last_data is not None and time.monotonic() - last_data > 2.0:
-            break
+    try:
+        while time.monotonic() < end:
+            ws.clear_entities()
+            ws.add_subscription(sub.handle)
+            ws.wait(200_000_000)
+            got = False
+            while (taken := sub.handle.take_message(sub.msg_type, True)) is not None:
+                yield leading_time_ns(taken[0]), int(taken[1]["source_timestamp"])
+                got = True
+            if got:
+                last_data = time.monotonic()
+            elif last_data is not None and time.monotonic() - last_data > 2.0:
+                break
+    finally:
+        node.destroy_node()
+        rclpy.shutdown()
+
+
+def listen_clock(seconds: float) -> None:
+    """First and last /clock (stamp, DDS source timestamp) until quiet for 2 s after data."""
+    from rclpy.qos import qos_profile_sensor_data
+    from rosgraph_msgs.msg import Clock
+
+    first = last = None
+    for pair in _raw_samples(Clock, "/clock", qos_profile_sensor_data, "bench_clock_listener", seconds):
+        first = first or pair
+        last = pair
     if first and last:
         print(json.dumps({"first_stamp_ns": first[0], "first_source_ns": first[1],
                           "last_stamp_ns": last[0], "last_source_ns": last[1]}), flush=True)
-    node.destroy_node()
-    rclpy.shutdown()
 
 
 def graph_realtime(scenario: str, controller: str, duration: float, work: Path, load: int = 0) -> dict[str, Any]:
@@ -459,39 +468,13 @@ def wake_probe(seconds: float, period_ns: int = 5_000_000) -> None:
 
 def listen_commands(seconds: float) -> None:
     """Collect (header stamp, DDS source timestamp) of every commanded wrench until quiet after data."""
-    import rclpy
-    from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
-
-    from auv_msgs_py.cdr_layout import leading_time_ns
     from auv_msgs_py.qos import qos_profile
     from auv_msgs_py.topics import TOPICS
 
     spec = TOPICS["commanded_wrench"]
-    rclpy.init()
-    node = rclpy.create_node("bench_command_listener")
-    q = qos_profile(spec.qos_key(realtime=True))
-    sub = node.create_subscription(spec.msg_class(), spec.resolve(), lambda _m: None, q, raw=True)
-    ws = _rclpy.WaitSet(1, 0, 0, 0, 0, 0, node.context.handle)
-    stamps: list[int] = []
-    sources: list[int] = []
-    end = time.monotonic() + seconds
-    last_data = None
-    while time.monotonic() < end:
-        ws.clear_entities()
-        ws.add_subscription(sub.handle)
-        ws.wait(200_000_000)
-        got = False
-        while (taken := sub.handle.take_message(sub.msg_type, True)) is not None:
-            stamps.append(leading_time_ns(taken[0]))
-            sources.append(int(taken[1]["source_timestamp"]))
-            got = True
-        if got:
-            last_data = time.monotonic()
-        elif last_data is not None and time.monotonic() - last_data > 2.0:
-            break
-    print(json.dumps({"stamp_ns": stamps, "source_ns": sources}), flush=True)
-    node.destroy_node()
-    rclpy.shutdown()
+    pairs = list(_raw_samples(spec.msg_class(), spec.resolve(), qos_profile(spec.qos_key(realtime=True)),
+                              "bench_command_listener", seconds))
+    print(json.dumps({"stamp_ns": [p[0] for p in pairs], "source_ns": [p[1] for p in pairs]}), flush=True)
 
 
 # ------------------------------------------------------------------------------------ main

@@ -1,26 +1,52 @@
 #!/usr/bin/env bash
 # Create or refresh the repository's virtual environment at .venv/ and install the five packages.
-# The venv is rebuilt when requirements*.txt or a package's setup.py changed since the last install.
+#
+#   scripts/bootstrap_venv.sh            # runtime and development requirements (the tests, bench/)
+#   scripts/bootstrap_venv.sh --runtime  # runtime requirements only (the main job: ~17 s less to install)
+#
+# The venv is refreshed when requirements*.txt or a package's setup.py changed since the last install;
+# a runtime-only venv asked for the development requirements gets them added.
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 venv="$repo/.venv"
 python="${PYTHON:-python3}"
+level="dev"
+case "${1:-}" in
+  --runtime) level="runtime" ;;
+  "") ;;
+  *) echo "bootstrap_venv: unknown argument '$1' (--runtime or nothing)" >&2; exit 2 ;;
+esac
 stamp_file="$venv/.auv_mrafc_stamp"
 stamp="$(cat "$repo"/requirements*.txt "$repo"/auv_*/setup.py | sha256sum | cut -d' ' -f1)"
+installed="$(cat "$stamp_file" 2>/dev/null || true)"  # "<hash>" (dev) or "<hash> runtime"
+pip=("$venv/bin/python" -m pip --disable-pip-version-check -q)
 
-if [[ -f "$stamp_file" && "$(cat "$stamp_file")" == "$stamp" ]]; then
+if [[ "$installed" == "$stamp" || ( "$level" == "runtime" && "$installed" == "$stamp runtime" ) ]]; then
   exit 0
 fi
-echo "[bootstrap] setting up $venv (first run or requirements changed)" >&2
+if [[ "$installed" == "$stamp runtime" ]]; then  # up to date, only the development requirements missing
+  echo "[bootstrap] adding the development requirements to $venv" >&2
+  "${pip[@]}" install -r "$repo/requirements-dev.txt"
+  echo "$stamp" > "$stamp_file"
+  exit 0
+fi
+echo "[bootstrap] setting up $venv (first run or requirements changed; $level requirements)" >&2
 if [[ ! -x "$venv/bin/python" ]]; then
   # A parent venv's ROS bootstrap marker would stop rclpy from importing in the new venv.
   env -u _ROS_WHEELS_BOOTSTRAP_COMPLETE -u VIRTUAL_ENV "$python" -m venv "$venv"
 fi
-pip=("$venv/bin/python" -m pip --disable-pip-version-check -q)
 "${pip[@]}" install --upgrade pip
-"${pip[@]}" install -r "$repo/requirements-dev.txt"
+if [[ "$level" == "runtime" ]]; then
+  "${pip[@]}" install -r "$repo/requirements.txt"
+else
+  "${pip[@]}" install -r "$repo/requirements-dev.txt"
+fi
 "${pip[@]}" install --no-deps --config-settings editable_mode=compat -e "$repo/auv_msgs_py" -e "$repo/auv_sim" -e "$repo/auv_guidance" \
   -e "$repo/auv_control" -e "$repo/auv_eval"
 "$venv/bin/python" -c "import rclpy, auv_msgs_py, auv_sim, auv_guidance, auv_control, auv_eval"
-echo "$stamp" > "$stamp_file"
+if [[ "$level" == "runtime" ]]; then
+  echo "$stamp runtime" > "$stamp_file"
+else
+  echo "$stamp" > "$stamp_file"
+fi
 echo "[bootstrap] ready" >&2

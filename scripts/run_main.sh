@@ -37,7 +37,7 @@ case "$transport" in ros|inprocess) ;; *) echo "run_main: --transport must be ro
 [[ "$jobs" =~ ^[1-9][0-9]*$ ]] || { echo "run_main: --jobs must be a positive whole number" >&2; exit 2; }
 out="${out:-$repo/out/main_$profile}"
 
-env -u _ROS_WHEELS_BOOTSTRAP_COMPLETE "$repo/scripts/bootstrap_venv.sh"
+env -u _ROS_WHEELS_BOOTSTRAP_COMPLETE "$repo/scripts/bootstrap_venv.sh" --runtime
 unset _ROS_WHEELS_BOOTSTRAP_COMPLETE
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 bin="$repo/.venv/bin"
