@@ -237,7 +237,7 @@ def bar_figure(path: Path, groups: list[str], series: list[tuple[str, str, Calla
                title: str) -> Path:
     """Median position RMS per group (bars) with the min-max range (whiskers), one bar per series."""
     plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(max(6.0, 1.3 * len(groups) + 2), 3.8))
+    fig, ax = plt.subplots(figsize=(max(6.0, 1.3 * len(groups) + 2) + 1.6, 3.8))
     width = 0.8 / max(1, len(series))
     for j, (label, color, get) in enumerate(series):
         xs, med, lo, hi = [], [], [], []
@@ -257,7 +257,7 @@ def bar_figure(path: Path, groups: list[str], series: list[tuple[str, str, Calla
     ax.set_ylabel("position RMS (m): median, min-max")
     ax.set_title(title, fontsize=9)
     ax.grid(True, axis="y", which="both", alpha=0.3)
-    ax.legend(fontsize=7, ncols=2)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))  # beside the axes: no bar hidden
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)
