@@ -233,10 +233,12 @@ def build_report(runs: Runs, extras: dict[str, Any], linear: dict[str, np.ndarra
         "(their saved K_j* and P), zero velocity reference, the authors' heading psi_ref = atan2(2.5 - x, y) at the "
         "vehicle's (LQR) or reference model's (MRAC, MRAFC) position, spiral generator at the authors' 0.122 m/s. "
         "This is the reproduction.",
-        "- **default**: RK4, dt = 0.005 s, the MRAFC with our verified LMI gains (vehicle-parallel synthesis with "
-        "decay rate 0.5; the paper's LMI set is infeasible, MODEL.md 5.3), every controller tracking the guidance's "
-        "path-tangent heading with the guidance's velocity feed-forward. This is our engineering choice, not a "
-        "reproduction: its differences from the paper are by design.",
+        "- **default**: RK4, dt = 0.005 s, the guidance's path-tangent heading and velocity, and every law in its "
+        "`design: tracking` version, built from the vehicle file alone: model feed-forward plus feedback on the "
+        "body-frame error (a Bryson-weighted LQR with integral action; that LQR plus a projection-bounded adaptive "
+        "augmentation as the MRAC; the MRAFC's eq. 33-38 with our certified vehicle-parallel LMI gains, the paper's "
+        "LMI set being infeasible, MODEL.md 5.3; [controllers.md](controllers.md)). This is our engineering choice, "
+        "not a reproduction: its differences from the paper are by design.",
         "",
         "Columns: RMS per axis (m, rad); *psi unwrapped* = the authors' convention; *saturated* = share of samples "
         "with a thruster at its 1.75 N limit; *run* = whether the state stayed finite. Difference rows: "
@@ -382,13 +384,19 @@ def build_report(runs: Runs, extras: dict[str, Any], linear: dict[str, np.ndarra
     L += [
         "### Default profile: our choices, not the paper's",
         "",
-        "- RK4 instead of Euler (at dt = 5 ms the integrators differ little for the MRAFC; the diverging LQR and "
-        "MRAC loops amplify the difference).",
+        "- RK4 instead of Euler.",
+        "- The laws are the tracking designs ([controllers.md](controllers.md)), not the authors' eq. 25-38: each "
+        "cancels the vehicle model's dynamics with a feed-forward and feeds back the body-frame error, so all three "
+        "hold the spiral, where the authors' LQR and MRAC lose it. Ideal spiral, position RMS x / y / z: "
+        + "; ".join(f"{law.upper()} " + " / ".join(_fmt(g("default", "paper_ideal", law)["rms"][a]) for a in AXES[:3])
+                    + f" m (saturated {100 * g('default', 'paper_ideal', law)['saturation_fraction']:.0f} %)"
+                    for law in ("lqr", "mrac", "mrafc"))
+        + ".",
         f"- MRAFC gains from our LMI synthesis ({cert}). The paper's LMI set (eq. 42-43) is strictly infeasible "
         "(MODEL.md 5.3), and the authors' saved solution is only semidefinite with mixed loops A_i - B K_j "
-        "reaching +0.83; our gains carry a numpy-verified certificate. Different gains track differently "
+        "reaching +0.83; our gains carry a numpy-verified certificate. With the tracking design "
         f"(thrusters saturated in {100 * dm['saturation_fraction']:.0f} % of the ideal-spiral samples vs "
-        f"{100 * mi['saturation_fraction']:.0f} % with the paper's gains): Table I axes "
+        f"{100 * mi['saturation_fraction']:.0f} % with the paper's profile): Table I axes "
         + ", ".join(f"{a} {_pct(dm['rms'][a], p)}" for a, p in zip(AXES, PAPER["I"]["mrafc"]))
         + ".",
         "- The heading reference is the guidance's spline tangent (not the authors' circle formula evaluated at the "
