@@ -303,23 +303,5 @@ class BatchedMrafc(_Batched):
         return tau_c, x_ref
 
 
-def batched_controller(scalar: Any) -> Any:
-    """The batched twin of a scalar auv_control controller: the authors' LqrController, MracController,
-    MrafcController here, a ``design: tracking`` law auv_control.tracking.batched's."""
-    from auv_control.tracking.base import TrackingController  # the tracking laws import this module
-
-    if isinstance(scalar, TrackingController):
-        from auv_control.tracking.batched import batched_tracking_law
-
-        return batched_tracking_law(scalar)
-    if isinstance(scalar, MrafcController):
-        return BatchedMrafc(scalar)
-    if isinstance(scalar, MracController):
-        return BatchedMrac(scalar)
-    if isinstance(scalar, LqrController):
-        return BatchedLqr(scalar)
-    raise TypeError(f"no batched version of {type(scalar).__name__}")
-
-
 __all__ = ["BatchedController", "BatchedLqr", "BatchedMrac", "BatchedMrafc", "BatchedOutput", "atan2_each",
-           "batched_controller", "matvec", "normalized_memberships", "reference_states", "vecmat"]
+           "matvec", "normalized_memberships", "reference_states", "vecmat"]

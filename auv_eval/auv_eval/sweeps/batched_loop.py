@@ -21,7 +21,7 @@ from ..experiment.closed_loop import ClosedLoopResult
 from ..experiment.runner import RunParts, build_parts, run_metrics
 from ..metrics import DEFAULT_DIVERGENCE_THRESHOLD_M
 from ..experiment.scenario import Scenario
-from auv_control.batched import batched_controller
+from auv_control.batched_twin import batched_controller
 from auv_sim.batched_estimation import BatchedFeedbackEstimator
 from .batched_noise import BatchedNoise
 from auv_sim.batched_plant import BatchedPlant
