@@ -394,9 +394,9 @@ def build_report(runs: Runs, extras: dict[str, Any], linear: dict[str, np.ndarra
         + ".",
         f"- MRAFC gains from our LMI synthesis ({cert}). The paper's LMI set (eq. 42-43) is strictly infeasible "
         "(MODEL.md 5.3), and the authors' saved solution is only semidefinite with mixed loops A_i - B K_j "
-        "reaching +0.83; our gains carry a numpy-verified certificate. With the tracking design "
-        f"(thrusters saturated in {100 * dm['saturation_fraction']:.0f} % of the ideal-spiral samples vs "
-        f"{100 * mi['saturation_fraction']:.0f} % with the paper's profile): Table I axes "
+        "reaching +0.83; our gains carry a numpy-verified certificate. With these gains and the tracking design "
+        f"(thrusters saturated in {100 * dm['saturation_fraction']:.0f} % of the ideal-spiral samples, "
+        f"{100 * mi['saturation_fraction']:.0f} % in the paper profile) the MRAFC's Table I axes are "
         + ", ".join(f"{a} {_pct(dm['rms'][a], p)}" for a, p in zip(AXES, PAPER["I"]["mrafc"]))
         + ".",
         "- The heading reference is the guidance's spline tangent (not the authors' circle formula evaluated at the "
