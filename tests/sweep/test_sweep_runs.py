@@ -123,6 +123,10 @@ def test_output_files(tmp_path: Path) -> None:
 def test_noise_axis_label_names_what_the_level_scales() -> None:
     from auv_eval.sweeps.sweep_plots import GAUSSIAN_NOISE_TITLE, axis_label
 
-    assert axis_label("noise_level", "paper_noise", "paper") == "noise level k"  # the paper model's gain
-    assert axis_label("noise_level", "robust_navigation_noise", "default") == GAUSSIAN_NOISE_TITLE
-    assert axis_label("parameter_level", "robust_mismatch", "default", "mismatch_level") == "mismatch_level"
+    def model(scenario: str, profile: str) -> str:  # what the sweep plan records of the scenario
+        return plan_sweep(SweepSpec(scenario=scenario, profile=profile, controllers=("lqr",), seeds=2,
+                                    noise_levels=(1.0,), duration=0.1), jobs=1).noise_model
+
+    assert axis_label("noise_level", model("paper_noise", "paper")) == "noise level k"  # the paper model's gain
+    assert axis_label("noise_level", model("robust_navigation_noise", "default")) == GAUSSIAN_NOISE_TITLE
+    assert axis_label("parameter_level", "none", "mismatch_level") == "mismatch_level"

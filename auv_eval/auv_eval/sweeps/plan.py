@@ -36,6 +36,7 @@ class SweepPlan:
     seed_independent: list[bool]  # per point
     tasks: list[SweepTask]
     steps: int  # samples per run
+    noise_model: str = "none"  # the scenario's sensor-noise model (paper, gaussian, none): what a noise level scales
 
     @property
     def total_runs(self) -> int:
@@ -49,10 +50,12 @@ def plan_sweep(spec: SweepSpec, jobs: int) -> SweepPlan:
     seeds = spec.seed_list
     independent = []
     steps = 0
+    noise_model = "none"
     for point in points:
         scs = [point_scenario(spec, point, c, seeds[0]) for c in spec.controllers]
         independent.append(not seed_dependent(scs[0]))
         steps = scs[0].simulation.n_steps + 1
+        noise_model = scs[0].noise.model.model
     dependent_configs = sum(not ind for ind in independent) * len(spec.controllers)
     per_config = max(1, math.ceil(jobs / dependent_configs)) if dependent_configs else 1
     chunk = max(1, min(MAX_BATCH, math.ceil(len(seeds) / per_config)))
@@ -62,4 +65,4 @@ def plan_sweep(spec: SweepSpec, jobs: int) -> SweepPlan:
             groups = [seeds[:1]] if ind else [seeds[j:j + chunk] for j in range(0, len(seeds), chunk)]
             for g in groups:
                 tasks.append(SweepTask(len(tasks), i, point, c, tuple(g)))
-    return SweepPlan(spec, points, independent, tasks, steps)
+    return SweepPlan(spec, points, independent, tasks, steps, noise_model)

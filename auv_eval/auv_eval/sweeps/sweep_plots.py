@@ -37,20 +37,16 @@ def _pyplot() -> Any:
     return plt
 
 
-def axis_label(axis: str, scenario: str, profile: str, parameter_name: str | None = None) -> str:
-    """The x-axis title of a swept axis; the noise axis says what its level scales (the paper model's
-    gain k, or a scale on a gaussian model's standard deviations), read from the scenario."""
-    if axis == "noise_level":
-        from ..experiment.scenario import resolve_scenario
-
-        if resolve_scenario(scenario, profile).noise.model.model == "gaussian":
-            return GAUSSIAN_NOISE_TITLE
+def axis_label(axis: str, noise_model: str, parameter_name: str | None = None) -> str:
+    """The x-axis title of a swept axis; the noise axis says what its level scales: the paper model's
+    gain k, or a scale on a gaussian model's standard deviations (the sweep plan's noise_model)."""
+    if axis == "noise_level" and noise_model == "gaussian":
+        return GAUSSIAN_NOISE_TITLE
     return AXIS_TITLES.get(axis) or parameter_name or axis
 
 
 def _title(outcome: "SweepOutcome", axis: str) -> str:
-    spec = outcome.spec
-    return axis_label(axis, spec.scenario, spec.profile, spec.axis_title(axis))
+    return axis_label(axis, outcome.plan.noise_model, outcome.spec.axis_title(axis))
 
 
 def _series(outcome: "SweepOutcome", axis: str) -> list[tuple[str, str, list[dict[str, Any]]]]:
@@ -164,7 +160,7 @@ def stability_overview(documents: Sequence[tuple[str, dict[str, Any]]], path: Pa
         top.legend(fontsize=7, loc="center right")
         bottom.set_yscale("log")
         bottom.set_ylabel("position RMS (m): mean, min-max")
-        bottom.set_xlabel(axis_label(axis, spec["scenario"], spec["profile"],
+        bottom.set_xlabel(axis_label(axis, doc.get("noise_model", "paper"),  # documents before the field: paper
                                      spec["parameter"]["name"] if spec["parameter"] else None))
         for ax in (top, bottom):
             ax.grid(True, which="both", alpha=0.3)

@@ -60,6 +60,7 @@ def sweep_document(outcome: "SweepOutcome") -> dict[str, Any]:
     spec = outcome.spec
     return _clean({
         "sweep": spec.to_mapping(),
+        "noise_model": outcome.plan.noise_model,
         "definitions": definitions(spec.lost_position_rms),
         "grid": [{"disturbance_amplitude": p.disturbance_amplitude, "noise_level": p.noise_level,
                   "parameter_level": p.parameter_level, "seed_independent": ind} for p, ind in zip(outcome.plan.points, outcome.plan.seed_independent)],
