@@ -10,9 +10,9 @@ set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 venv="$repo/.venv"
 python="${PYTHON:-python3}"
-level="dev"
+level="dev" requirements="requirements-dev.txt" tag=""  # tag: what the stamp adds for this level
 case "${1:-}" in
-  --runtime) level="runtime" ;;
+  --runtime) level="runtime" requirements="requirements.txt" tag=" runtime" ;;
   "") ;;
   *) echo "bootstrap_venv: unknown argument '$1' (--runtime or nothing)" >&2; exit 2 ;;
 esac
@@ -21,7 +21,7 @@ stamp="$(cat "$repo"/requirements*.txt "$repo"/auv_*/setup.py | sha256sum | cut 
 installed="$(cat "$stamp_file" 2>/dev/null || true)"  # "<hash>" (dev) or "<hash> runtime"
 pip=("$venv/bin/python" -m pip --disable-pip-version-check -q)
 
-if [[ "$installed" == "$stamp" || ( "$level" == "runtime" && "$installed" == "$stamp runtime" ) ]]; then
+if [[ "$installed" == "$stamp" || "$installed" == "$stamp$tag" ]]; then
   exit 0
 fi
 if [[ "$installed" == "$stamp runtime" ]]; then  # up to date, only the development requirements missing
@@ -36,17 +36,9 @@ if [[ ! -x "$venv/bin/python" ]]; then
   env -u _ROS_WHEELS_BOOTSTRAP_COMPLETE -u VIRTUAL_ENV "$python" -m venv "$venv"
 fi
 "${pip[@]}" install --upgrade pip
-if [[ "$level" == "runtime" ]]; then
-  "${pip[@]}" install -r "$repo/requirements.txt"
-else
-  "${pip[@]}" install -r "$repo/requirements-dev.txt"
-fi
+"${pip[@]}" install -r "$repo/$requirements"
 "${pip[@]}" install --no-deps --config-settings editable_mode=compat -e "$repo/auv_msgs_py" -e "$repo/auv_sim" -e "$repo/auv_guidance" \
   -e "$repo/auv_control" -e "$repo/auv_eval"
 "$venv/bin/python" -c "import rclpy, auv_msgs_py, auv_sim, auv_guidance, auv_control, auv_eval"
-if [[ "$level" == "runtime" ]]; then
-  echo "$stamp runtime" > "$stamp_file"
-else
-  echo "$stamp" > "$stamp_file"
-fi
+echo "$stamp$tag" > "$stamp_file"
 echo "[bootstrap] ready" >&2
