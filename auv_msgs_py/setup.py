@@ -19,5 +19,7 @@ setup(
     description="Message contract of the auv-mrafc suite: topic table, QoS profiles, numpy-to-message conversion and NED/FRD to ENU/FLU frames.",
     license="Apache-2.0",
     python_requires=">=3.11",
-    entry_points={"console_scripts": []},
+    entry_points={"console_scripts": [
+        "suite_container = auv_msgs_py.ros_runtime.node_container:main",
+    ]},
 )

@@ -21,6 +21,9 @@
    recording layout (``--layouts``; the scenario resolved with ``--profile``, then its
    ``recording.layout`` set: ``paper`` publishes and records every topic, 17 messages per step,
    ``standard`` what evaluation needs, 8), in the same run so that their ratio is robust to load.
+   Then the composed graph (``launch_suite.sh --compose``: the simulator, injectors and guidance in
+   one process) on the first layout, alone and as two graphs at once against two one-process-per-node
+   graphs at once (what the main job's two lanes do on 2 cores).
 3. Realtime: the same graph with ``simulation.time_mode: realtime``; the bench subscribes to the
    controller's command (thruster_manager/input_stamped) and compares the controller's publish
    times w_k (DDS source timestamps) with the commands' stamps t_k: control-period jitter =
@@ -196,10 +199,11 @@ def resolve_scenario(scenario: str, controller: str, duration: float, out: Path,
 
 
 def launch_command(scenario_file: Path, controller: str, duration: float, out: Path, domain: int,
-                   timeout: int) -> list[str]:
-    """launch_suite.sh on a resolved file, taken as it is (--profile none)."""
+                   timeout: int, compose: bool = False) -> list[str]:
+    """launch_suite.sh on a resolved file, taken as it is (--profile none); ``compose``: --compose."""
     return ["bash", str(LAUNCH), "--scenario", str(scenario_file), "--controller", controller, "--profile", "none",
-            "--duration", str(duration), "--out", str(out), "--domain-id", str(domain), "--timeout", str(timeout)]
+            "--duration", str(duration), "--out", str(out), "--domain-id", str(domain), "--timeout", str(timeout)] \
+        + (["--compose"] if compose else [])
 
 
 def launch(scenario_file: Path, controller: str, duration: float, out: Path, domain: int,
@@ -220,7 +224,8 @@ def _node_cpu(marker: str) -> dict[str, float]:
                 words = f.read().decode(errors="replace").split("\0")
             if not any(marker in w for w in words):
                 continue
-            names = [w.rsplit("/", 1)[-1] for w in words if w.endswith("_node")]
+            names = ["plant_container"] if any(w.endswith("suite_container") for w in words) else \
+                [w.rsplit("/", 1)[-1] for w in words if w.endswith("_node")]
             if not names:
                 continue
             with open(f"/proc/{pid}/stat") as f:
@@ -244,14 +249,14 @@ def _cpu_at(series: list[tuple[float, dict[str, float]]], name: str, t: float) -
     return pts[-1][1]
 
 
-def graph_lockstep(sc: Path, controller: str, duration: float, work: Path) -> dict[str, Any]:
+def graph_lockstep(sc: Path, controller: str, duration: float, work: Path, compose: bool = False) -> dict[str, Any]:
     """Steps/s of the full graph on resolved file ``sc``, and CPU per step of each node process between the
     first and last /clock (sampled from /proc every 50 ms; the recorder's until it exits, as it catches up)."""
-    out = work / f"lockstep_{sc.stem}"
+    out = work / f"lockstep_{sc.stem}{'_composed' if compose else ''}"
     domain = random.randint(1, 101)
     timeout = int(60 + duration * 20)
     started = time.perf_counter()
-    proc = subprocess.Popen(launch_command(sc, controller, duration, out, domain, timeout),
+    proc = subprocess.Popen(launch_command(sc, controller, duration, out, domain, timeout, compose),
                             env=child_env(domain), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     series: list[tuple[float, dict[str, float]]] = []
     while proc.poll() is None and time.perf_counter() - started < timeout + 120:
@@ -275,6 +280,27 @@ def graph_lockstep(sc: Path, controller: str, duration: float, work: Path) -> di
     return {"steps": steps, "seconds": seconds, "steps_per_s": steps / seconds, "realtime_factor": steps * dt / seconds,
             "wall_total_s": wall_total, "messages": counts["total_written"], "delivered": delivered,
             "cpu_us_per_step": cpu_us}
+
+
+def _steps_per_s(run_dir: Path) -> float:
+    """Lockstep steps/s of a finished launch (bag_counts.json: /clock source times of the first and last step)."""
+    counts = json.loads((run_dir / "bag_counts.json").read_text())
+    return (counts["received"]["/clock"] - 1) / ((counts["clock_source_last_ns"] - counts["clock_source_first_ns"]) * 1e-9)
+
+
+def two_graphs_at_once(sc: Path, controller: str, duration: float, work: Path, compose: bool) -> list[float]:
+    """Steps/s of each of two full graphs run side by side (the main job's two lanes)."""
+    timeout = int(60 + duration * 40)
+    outs = [work / f"pair{i}_{sc.stem}{'_composed' if compose else ''}" for i in range(2)]
+    domains = random.sample(range(1, 102), 2)
+    procs = [subprocess.Popen(launch_command(sc, controller, duration, out, d, timeout, compose), env=child_env(d),
+                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+             for out, d in zip(outs, domains)]
+    for p in procs:
+        _, err = p.communicate(timeout=timeout + 120)
+        if p.returncode != 0:
+            raise RuntimeError(f"launch_suite.sh failed ({p.returncode}):\n{err[-3000:]}")
+    return [_steps_per_s(out / controller) for out in outs]
 
 
 NODES = (("disturbance_node", ["-p", "use_sim_time:=true"]), ("noise_node", ["-p", "use_sim_time:=true"]),
@@ -548,6 +574,25 @@ def main() -> int:
                       f"  ratio {o_ratio:.2f} (target >= 0.60){'' if o_ratio >= 0.60 else '  BELOW TARGET'}"
                       f"  real-time factor {o['realtime_factor']:.1f}x")
                 print(f"  the recorder costs {100 * (1 - g['steps_per_s'] / o['steps_per_s']):.0f}% of the lockstep speed here")
+            layout = args.layouts[0]
+            sc = resolve_scenario(args.scenario, args.controller, args.duration, work, realtime=False,
+                                  profile=args.profile, layout=layout)
+            bound = run_ring(args.ring_seconds)["laps_per_s"]
+            c = graph_lockstep(sc, args.controller, args.duration, work, compose=True)
+            ratio = c["steps_per_s"] / bound
+            print(f"composed graph lockstep (launch_suite.sh --compose: simulator, injectors and guidance in one "
+                  f"process, controller, recorder; layout {layout}):")
+            print(f"  {c['steps_per_s']:8.0f} steps/s  ratio to the ring bound ({bound:.0f} laps/s just before): "
+                  f"{ratio:.2f}   (target >= 0.40){'' if ratio >= 0.40 else '  BELOW TARGET'}; "
+                  f"{c['steps_per_s'] / results[layout]['steps_per_s']:.2f}x the one-process-per-node graph above")
+            cpu = c["cpu_us_per_step"]
+            print("  CPU per step (us): " + "  ".join(f"{n.removesuffix('_node')} {v:.0f}" for n, v in cpu.items())
+                  + f"  total {sum(cpu.values()):.0f} ({sum(cpu.values()) / sum(results[layout]['cpu_us_per_step'].values()):.2f}x)")
+            separate = two_graphs_at_once(sc, args.controller, args.duration, work, compose=False)
+            composed = two_graphs_at_once(sc, args.controller, args.duration, work, compose=True)
+            print(f"two graphs at once (the main job's two lanes; layout {layout}): one process per node "
+                  f"{' / '.join(f'{v:.0f}' for v in separate)} steps/s, composed "
+                  f"{' / '.join(f'{v:.0f}' for v in composed)} steps/s = {sum(composed) / sum(separate):.2f}x")
             if len(results) == 2:
                 p, st = results["paper"], results["standard"]
                 print(f"standard / paper layout in this run: full graph {st['steps_per_s'] / p['steps_per_s']:.2f}x "

@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
-# Run one scenario as the full node graph, one OS process per node, over DDS, and record it.
+# Run one scenario as the full node graph over DDS, one OS process per node (or --compose), and record it.
 #
 #   scripts/launch_suite.sh --scenario NAME|FILE --controller lqr|mrac|mrafc [--profile paper|default|none]
 #                           [--duration S] [--out DIR] [--seed N] [--timeout S] [--domain-id N]
-#                           [--namespace /NAME]
+#                           [--namespace /NAME] [--compose]
 #
 # Writes DIR/scenario.yaml (resolved by `auv-experiment resolve`; --profile none: FILE as written),
 # DIR/logs/<node>.log, DIR/<controller>/{scenario.yaml, bag/, bag_counts.json, metrics.json} (the
@@ -12,6 +12,9 @@
 # reference, controller, simulator. The simulator
 # drives /clock in lockstep and exits by itself after the last sample; the others are then stopped
 # with SIGINT (SIGTERM, SIGKILL after timeouts), the recorder last so it takes everything.
+# --compose: the simulator, the injectors, the estimator and the guidance run as one process ("plant":
+# auv_msgs_py's suite_container, logs/plant.log); the controller and the recorder keep their own. Same
+# nodes, topics and bag (bit for bit); on 2 cores with two graphs at once ~1.7x the steps/s.
 # Every node starts in --namespace (default /auv: -r __ns:=/auv), so its topics are /NAME/...
 # (/clock and /diagnostics stay global) and the recorder records that namespace.
 # In the Docker image (`ros2` on PATH) nodes start with `ros2 run <pkg> <exe>`; otherwise with the
@@ -20,11 +23,11 @@
 # Exit status: 0 ok; 1 a node failed (a line names it); 2 usage/config error; 124 timeout; 130 interrupted.
 set -uo pipefail
 
-usage() { sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,22p' "$0" | sed 's/^# \{0,1\}//'; }
 die_usage() { echo "launch_suite: $*" >&2; echo "usage: see $0 --help" >&2; exit 2; }
 
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-scenario="" controller="" profile="default" duration="" out="" seed="" timeout_s=1800 domain_id="" namespace="/auv"
+scenario="" controller="" profile="default" duration="" out="" seed="" timeout_s=1800 domain_id="" namespace="/auv" compose=0
 while [ $# -gt 0 ]; do
     case "$1" in
         --scenario) scenario="${2:-}"; shift 2 ;;
@@ -36,6 +39,7 @@ while [ $# -gt 0 ]; do
         --timeout) timeout_s="${2:-}"; shift 2 ;;
         --domain-id) domain_id="${2:-}"; shift 2 ;;
         --namespace) namespace="${2:-}"; shift 2 ;;
+        --compose) compose=1; shift ;;
         -h|--help) usage; exit 0 ;;
         *) die_usage "unknown argument '$1'" ;;
     esac
@@ -190,6 +194,8 @@ trap 'on_signal TERM' TERM
 trap 'on_signal HUP' HUP
 
 # start NODE PKG EXE PARAMS...: start one node in its own process group, logging to logs/NODE.log.
+# The arrays start_words (after EXE) and start_ros_args (after the -p PARAMS) are appended when set.
+start_words=() start_ros_args=()
 start() {
     local node="$1" pkg="$2" exe="$3"; shift 3
     local -a cmd params=()
@@ -199,6 +205,8 @@ start() {
     local p
     for p in "$@"; do params+=(-p "$p"); done
     params+=(-r "__ns:=$namespace")
+    params+=("${start_ros_args[@]}")
+    cmd+=("${start_words[@]}")
     echo "$ ${cmd[*]} --ros-args ${params[*]}" > "$out/logs/$node.log"
     setsid "${cmd[@]}" --ros-args "${params[@]}" >> "$out/logs/$node.log" 2>&1 < /dev/null &
     pid_of[$node]=$!
@@ -238,12 +246,37 @@ echo "launch_suite: $(basename "${scenario%.yaml}") / $controller, $n_samples sa
 common=("scenario_file:=$scenario_file" "wait_for_recorder:=true")
 wait_every_step="false"
 [ "$every_step" = "false" ] && wait_every_step="true"
+driver=simulator  # the process whose exit ends the run
+if [ "$compose" = 1 ]; then
+    # One container: -p values every node declares; the per-node ones in a parameter file keyed by
+    # each node's full name (what a launch file's composable node descriptions do).
+    plant_params="$out/logs/plant_params.yaml"
+    ns="${namespace%/}"
+    plant_nodes=(disturbance_node noise_node)
+    {
+        echo "$ns/simulator: {ros__parameters: {use_sim_time: false, wait_every_step: $wait_every_step}}"
+        for name in disturbance_injector noise_injector guidance; do
+            echo "$ns/$name: {ros__parameters: {use_sim_time: true}}"
+        done
+        if [ "$estimator_on" = "true" ]; then
+            echo "$ns/estimator: {ros__parameters: {use_sim_time: true}}"
+            plant_nodes+=(estimator_node)
+        fi
+    } > "$plant_params"
+    plant_nodes+=(reference_node simulator_node)
+    start controller auv_control controller_node "${common[@]}" "use_sim_time:=true" "controller:=$controller" "autostart:=true"
+    start_words=("${plant_nodes[@]}") start_ros_args=(--params-file "$plant_params")
+    start plant auv_msgs_py suite_container "${common[@]}"
+    start_words=() start_ros_args=()
+    driver=plant
+else
 start disturbance auv_sim disturbance_node "${common[@]}" "use_sim_time:=true"
 start noise auv_sim noise_node "${common[@]}" "use_sim_time:=true"
 [ "$estimator_on" = "true" ] && start estimator auv_sim estimator_node "${common[@]}" "use_sim_time:=true"
 start reference auv_guidance reference_node "${common[@]}" "use_sim_time:=true"
 start controller auv_control controller_node "${common[@]}" "use_sim_time:=true" "controller:=$controller" "autostart:=true"
 start simulator auv_sim simulator_node "${common[@]}" "use_sim_time:=false" "wait_every_step:=$wait_every_step"
+fi
 
 # ---------------------------------------------------------------- wait for the simulator
 counts_file="${bag}_counts.json"
@@ -273,12 +306,12 @@ progress() {
 sim_status=""
 declare -A done_ok=()
 while :; do
-    if ! group_alive "${pid_of[simulator]}"; then
-        wait "${pid_of[simulator]}"; sim_status=$?
+    if ! group_alive "${pid_of[$driver]}"; then
+        wait "${pid_of[$driver]}"; sim_status=$?
         break
     fi
     for node in "${started[@]}"; do
-        [ "$node" = simulator ] || [ -n "${done_ok[$node]:-}" ] && continue
+        [ "$node" = "$driver" ] || [ -n "${done_ok[$node]:-}" ] && continue
         if ! group_alive "${pid_of[$node]}"; then
             wait "${pid_of[$node]}"; st=$?
             if [ "$st" = 0 ] && [ "$node" != recorder ]; then
@@ -302,15 +335,15 @@ done
 sim_wall=$((SECONDS - t_start))
 [ -t 2 ] && echo "" >&2
 if [ "$sim_status" != 0 ]; then
-    echo "launch_suite: node simulator exited with status $sim_status (log: $out/logs/simulator.log)" >&2
-    tail -n 5 "$out/logs/simulator.log" >&2
+    echo "launch_suite: node $driver exited with status $sim_status (log: $out/logs/$driver.log)" >&2
+    tail -n 5 "$out/logs/$driver.log" >&2
     exit 1
 fi
 
 # ---------------------------------------------------------------- stop the others, recorder last
 stoppers=()
 for node in "${started[@]}"; do
-    [ "$node" = recorder ] || [ "$node" = simulator ] && continue
+    [ "$node" = recorder ] || [ "$node" = "$driver" ] && continue
     stop_group "$node" & stoppers+=($!)
 done
 wait "${stoppers[@]}" 2>/dev/null

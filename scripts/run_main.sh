@@ -3,20 +3,23 @@
 #
 #   scripts/run_main.sh [--profile paper|default] [--quick] [--out DIR] [--scenarios "A B ..."]
 #                       [--controllers "lqr mrac mrafc"] [--transport ros|inprocess] [--jobs N]
+#                       [--one-process-per-node]
 #
 # For each scenario (ideal, wave disturbance and sensor noise on the spiral, and regulation) and
-# each controller (LQR, MRAC, MRAFC) it starts every node as its own process in lockstep
-# (scripts/launch_suite.sh), records the rosbag2 bag, then evaluates all bags offline with
+# each controller (LQR, MRAC, MRAFC) it runs the node graph in lockstep over DDS and records the
+# rosbag2 bag (scripts/launch_suite.sh --compose: the simulator, injectors and guidance in one
+# process, the controller and the recorder in their own; --one-process-per-node: one process per
+# node, the same bags, ~1.7x slower with two lanes on 2 cores), then evaluates all bags offline with
 # `auv-evaluate --compare` and prints the tables next to the paper's. --quick runs 20 s of
 # simulated time per run instead of 125 s; --transport inprocess uses `auv-experiment run` (same
 # cores, same bags, no DDS). --jobs N (default 2): N lanes of runs at once, scenarios dealt round
 # robin to the lanes, a lane's runs one after the other (runs of one scenario share DIR/SCENARIO,
-# so they never overlap); each graph has its own ROS domain. A lockstep graph is latency-bound
-# (~0.7 core), so two lanes nearly halve the time on 2 cores. Creates .venv/ first if needed.
+# so they never overlap); each graph has its own ROS domain. Two lanes on 2 cores give ~1.35x the
+# steps/s of one (composed graphs: 2 x 414-420 against 618 alone). Creates .venv/ first if needed.
 # Output: DIR (default out/main_<profile>); DIR/logs/lane<i>.log has each lane's launcher output.
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-profile="paper" quick=0 out="" transport="ros" jobs=2
+profile="paper" quick=0 out="" transport="ros" jobs=2 compose=(--compose)
 scenarios="paper_ideal paper_disturbance paper_noise paper_regulation"
 controllers="lqr mrac mrafc"
 while [ $# -gt 0 ]; do
@@ -28,7 +31,8 @@ while [ $# -gt 0 ]; do
         --controllers) controllers="${2:-}"; shift 2 ;;
         --transport) transport="${2:-}"; shift 2 ;;
         --jobs) jobs="${2:-}"; shift 2 ;;
-        -h|--help) sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+        --one-process-per-node) compose=(); shift ;;
+        -h|--help) sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
         *) echo "run_main: unknown argument '$1' (see --help)" >&2; exit 2 ;;
     esac
 done
@@ -74,7 +78,7 @@ run_lane() {
             status=0
             if [ "$transport" = "ros" ]; then
                 "$repo/scripts/launch_suite.sh" --scenario "$scenario" --controller "$controller" \
-                    --profile "$profile" --out "$out/$scenario" "${duration_args[@]}" >> "$log" 2>&1 || status=$?
+                    --profile "$profile" --out "$out/$scenario" "${duration_args[@]}" "${compose[@]}" >> "$log" 2>&1 || status=$?
             else
                 "$bin/auv-experiment" run --scenario "$scenario" --controller "$controller" \
                     --profile "$profile" --out "$out/$scenario" "${duration_args[@]}" >> "$log" 2>&1 || status=$?

@@ -118,6 +118,10 @@ class ReferenceNode(StepSamplePublisher):
         return self.encoder.encode(np.concatenate((eta, nu)), self.timing.time_ns(k))
 
 
+#: What suite_container builds for this executable (auv_msgs_py.ros_runtime.node_container).
+COMPOSABLE_NODE = ReferenceNode
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Console entry point ``reference_node``."""
     return run_node("reference_node", __doc__ or "", ReferenceNode, argv)

@@ -6,7 +6,8 @@ Only this subpackage and the node modules import rclpy (docs/dev/helper_preamble
 subpackage itself imports nothing from ROS: each module imports rclpy where it needs it, so a node's
 ``--help`` answers without starting ROS.
 
-Modules. Process: node_main (entry, signals, shutdown order, exit codes), ros_arguments (params
+Modules. Process: node_main (entry, signals, shutdown order, exit codes), node_container
+(``suite_container``: several nodes in one process), ros_arguments (params
 files, rcl's argument errors and undeclared parameters as one-line errors), suite_node (the nodes'
 shared construction and exit protocol, the /clock-driven sample publisher), executors (choice of
 executor: rclpy's SingleThreadedExecutor or lean_executor, a wait-set loop on rclpy internals that

@@ -1,7 +1,8 @@
 """Process entry of every suite node: ``--help`` without ROS, one-line configuration errors, signals
 that let the current step finish, the shutdown order these ROS wheels need, documented exit codes.
 
-``run_node(prog, doc, factory)`` is what each node module's ``main()`` returns. The factory builds
+``run_node(prog, doc, factory)`` is what each node module's ``main()`` returns; ``run_nodes`` runs
+several such factories in one process (the composed suite, node_container.py). The factory builds
 the node in a fresh rclpy Context and returns it or an object owning it as ``.node`` (that object
 may define ``start(executor)``, ``finish()`` and ``exit_code``); it may raise ``ConfigError`` (bad scenario file or parameter:
 one line ``<prog>: configuration error: <file>: field '<dotted.field>': <problem>`` on stderr, exit
@@ -93,6 +94,23 @@ def _spin(executor: Any, prog: str) -> None:
 
 def run_node(prog: str, doc: str, factory: Callable[[Any], Any], argv: Sequence[str] | None = None) -> int:
     """Run one node process; returns the exit code (see EXIT_* and the module doc)."""
+    return run_nodes(prog, doc, [factory], argv)
+
+
+def _combined_exit_code(nodes: Sequence[Any]) -> int | None:
+    """The process's exit code once it should stop: the first node (in order) that stopped with a
+    non-zero code, else 0 once every node has stopped; None while it should keep spinning."""
+    codes = [getattr(n, "exit_code", None) for n in nodes]
+    failed = [c for c in codes if c]
+    if failed:
+        return failed[0]
+    return EXIT_OK if all(c is not None for c in codes) else None
+
+
+def run_nodes(prog: str, doc: str, factories: Sequence[Callable[[Any], Any]], argv: Sequence[str] | None = None) -> int:
+    """Run the nodes the ``factories`` build in one process, one context and one executor (one
+    factory: a node process; several: a container, node_container.py). The process stops when a node
+    stops with a non-zero code (that code) or when every node has stopped (0)."""
     args = list(sys.argv[1:] if argv is None else argv)
     if wants_help(args):
         print(doc.strip())
@@ -129,8 +147,7 @@ def run_node(prog: str, doc: str, factory: Callable[[Any], Any], argv: Sequence[
         print(f"{prog}: configuration error: {exc}", file=sys.stderr)
         return EXIT_CONFIG_ERROR
     executor: Any = None
-    node: Any = None
-    ros_node: Any = None
+    nodes: list[Any] = []  # the objects the factories returned, in order
     code = EXIT_OK
     stop_signal = {"received": False}
 
@@ -141,16 +158,21 @@ def run_node(prog: str, doc: str, factory: Callable[[Any], Any], argv: Sequence[
 
     previous = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
-        node = factory(context)
-        ros_node = getattr(node, "node", node)
-        refuse_undeclared(ros_node)
-        executor = make_executor(getattr(node, "executor_kind", "lean"), context)
-        executor.add_node(ros_node)
-        attach_sim_clock_fast_path(executor, ros_node)
-        executor.add_stop_condition(lambda: getattr(node, "exit_code", None) is not None)
-        start = getattr(node, "start", None)
-        if start is not None:
-            start(executor)
+        for factory in factories:
+            node = factory(context)
+            nodes.append(node)
+            refuse_undeclared(getattr(node, "node", node))
+        kinds = {getattr(n, "executor_kind", "lean") for n in nodes}
+        executor = make_executor("standard" if "standard" in kinds else "lean", context)
+        for node in nodes:
+            ros_node = getattr(node, "node", node)
+            executor.add_node(ros_node)
+            attach_sim_clock_fast_path(executor, ros_node)
+        executor.add_stop_condition(lambda: _combined_exit_code(nodes) is not None)
+        for node in nodes:
+            start = getattr(node, "start", None)
+            if start is not None:
+                start(executor)
         # Everything built so far (rclpy, numpy, scipy, the models) lives as long as the process:
         # keep it out of the cyclic collector, whose full passes over it would otherwise stall
         # lockstep steps for tens of milliseconds now and then.
@@ -158,7 +180,7 @@ def run_node(prog: str, doc: str, factory: Callable[[Any], Any], argv: Sequence[
         gc.freeze()
         if not stop_signal["received"]:
             _spin(executor, prog)
-        code = getattr(node, "exit_code", None) or EXIT_OK
+        code = _combined_exit_code(nodes) or EXIT_OK
     except ConfigError as exc:
         print(f"{prog}: configuration error: {exc}", file=sys.stderr)
         code = EXIT_CONFIG_ERROR
@@ -171,7 +193,7 @@ def run_node(prog: str, doc: str, factory: Callable[[Any], Any], argv: Sequence[
         traceback.print_exc()
         code = EXIT_RUNTIME_ERROR
     finally:
-        if node is not None:
+        for node in nodes:
             finish = getattr(node, "finish", None)
             if finish is not None:
                 try:
@@ -180,9 +202,9 @@ def run_node(prog: str, doc: str, factory: Callable[[Any], Any], argv: Sequence[
                     traceback.print_exc()
         if executor is not None:
             executor.shutdown(timeout_sec=1.0)
-        if ros_node is not None:
+        for node in nodes:
             try:
-                ros_node.destroy_node()
+                getattr(node, "node", node).destroy_node()
             except Exception:  # noqa: BLE001
                 pass
         try:

@@ -75,6 +75,10 @@ class DisturbanceNode(StepSamplePublisher):
         return self.encoder.encode(external_wrench(self.disturbance, k, self.dt_ns), k * self.dt_ns)
 
 
+#: What suite_container builds for this executable (auv_msgs_py.ros_runtime.node_container).
+COMPOSABLE_NODE = DisturbanceNode
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Console entry point ``disturbance_node``."""
     return run_node("disturbance_node", __doc__ or "", DisturbanceNode, argv)

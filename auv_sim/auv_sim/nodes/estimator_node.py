@@ -142,6 +142,10 @@ class EstimatorNode(SuiteNode):
             self.run.stop(EXIT_OK, f"published the last estimate (k = {k}); exiting")
 
 
+#: What suite_container builds for this executable (auv_msgs_py.ros_runtime.node_container).
+COMPOSABLE_NODE = EstimatorNode
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Console entry point ``estimator_node``."""
     return run_node("estimator_node", __doc__ or "", EstimatorNode, argv)

@@ -129,6 +129,10 @@ class NoiseNode(SuiteNode):
             self.run.stop(EXIT_OK, f"published the last sample (k = {k}); exiting")
 
 
+#: What suite_container builds for this executable (auv_msgs_py.ros_runtime.node_container).
+COMPOSABLE_NODE = NoiseNode
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Console entry point ``noise_node``."""
     return run_node("noise_node", __doc__ or "", NoiseNode, argv)

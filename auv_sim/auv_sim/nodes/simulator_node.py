@@ -371,6 +371,10 @@ class SimulatorNode(SuiteNode):
                                              f"{waited:.1f} s for: {'; '.join(missing) or 'inputs'}")
 
 
+#: What suite_container builds for this executable (auv_msgs_py.ros_runtime.node_container).
+COMPOSABLE_NODE = SimulatorNode
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Console entry point ``simulator_node``."""
     return run_node("simulator_node", __doc__ or "", SimulatorNode, argv)
