@@ -585,6 +585,7 @@ def main() -> int:
             print(f"  {c['steps_per_s']:8.0f} steps/s  ratio to the ring bound ({bound:.0f} laps/s just before): "
                   f"{ratio:.2f}   (target >= 0.40){'' if ratio >= 0.40 else '  BELOW TARGET'}; "
                   f"{c['steps_per_s'] / results[layout]['steps_per_s']:.2f}x the one-process-per-node graph above")
+            print("  (its critical path crosses 2 processes, plant -> controller -> plant; the ring's 3)")
             cpu = c["cpu_us_per_step"]
             print("  CPU per step (us): " + "  ".join(f"{n.removesuffix('_node')} {v:.0f}" for n, v in cpu.items())
                   + f"  total {sum(cpu.values()):.0f} ({sum(cpu.values()) / sum(results[layout]['cpu_us_per_step'].values()):.2f}x)")

@@ -20,13 +20,18 @@ stamp_file="$venv/.auv_mrafc_stamp"
 stamp="$(cat "$repo"/requirements*.txt "$repo"/auv_*/setup.py | sha256sum | cut -d' ' -f1)"
 installed="$(cat "$stamp_file" 2>/dev/null || true)"  # "<hash>" (dev) or "<hash> runtime"
 pip=("$venv/bin/python" -m pip --disable-pip-version-check -q)
+# Install speed, measured on a fresh clone (2 cores): --no-compile skips byte-compiling every module
+# of the ~660 MB of wheels (32 -> 16 s; Python compiles what it imports, once); the five packages
+# are built with the venv's own setuptools instead of one isolated build environment each (18 -> 8 s
+# with the pin below; setuptools >= 70.1 builds editable wheels without the `wheel` package).
+build_tools=(pip==26.3.1 setuptools==75.8.0)
 
 if [[ "$installed" == "$stamp" || "$installed" == "$stamp$tag" ]]; then
   exit 0
 fi
 if [[ "$installed" == "$stamp runtime" ]]; then  # up to date, only the development requirements missing
   echo "[bootstrap] adding the development requirements to $venv" >&2
-  "${pip[@]}" install -r "$repo/requirements-dev.txt"
+  "${pip[@]}" install --no-compile -r "$repo/requirements-dev.txt"
   echo "$stamp" > "$stamp_file"
   exit 0
 fi
@@ -35,9 +40,9 @@ if [[ ! -x "$venv/bin/python" ]]; then
   # A parent venv's ROS bootstrap marker would stop rclpy from importing in the new venv.
   env -u _ROS_WHEELS_BOOTSTRAP_COMPLETE -u VIRTUAL_ENV "$python" -m venv "$venv"
 fi
-"${pip[@]}" install --upgrade pip
-"${pip[@]}" install -r "$repo/$requirements"
-"${pip[@]}" install --no-deps --config-settings editable_mode=compat -e "$repo/auv_msgs_py" -e "$repo/auv_sim" -e "$repo/auv_guidance" \
+"${pip[@]}" install --upgrade "${build_tools[@]}"
+"${pip[@]}" install --no-compile -r "$repo/$requirements"
+"${pip[@]}" install --no-deps --no-build-isolation --config-settings editable_mode=compat -e "$repo/auv_msgs_py" -e "$repo/auv_sim" -e "$repo/auv_guidance" \
   -e "$repo/auv_control" -e "$repo/auv_eval"
 "$venv/bin/python" -c "import rclpy, auv_msgs_py, auv_sim, auv_guidance, auv_control, auv_eval"
 echo "$stamp$tag" > "$stamp_file"

@@ -1,7 +1,7 @@
 """The suite's node graph under ``ros2 launch``: one process per node, the graph scripts/launch_suite.sh starts.
 
   ros2 launch auv_eval suite.launch.py scenario:=paper_ideal controller:=mrafc profile:=paper \
-      namespace:=auv out:=/tmp/run1 [duration:=20] [seed:=3] [use_sim_time:=true]
+      namespace:=auv out:=/tmp/run1 [duration:=20] [seed:=3] [use_sim_time:=true] [compose:=true]
 
 First ``auv-experiment resolve`` writes OUT/scenario.yaml (and a copy in OUT/<controller>/, as
 launch_suite.sh does); when it succeeds the six nodes start in ``namespace`` (recorder,
@@ -15,6 +15,10 @@ Namespace and topics: the nodes' topic names are relative, so ``namespace`` move
 (``/<namespace>/odometry/true``, ...; the recorder records that namespace); /clock and /diagnostics
 stay global. ``use_sim_time`` applies to every node but the
 simulator, which owns /clock.
+
+``compose:=true`` (launch_suite.sh --compose): the simulator, injectors, estimator and guidance run
+in one process, auv_msgs_py's ``suite_container`` (same nodes, topics and bag; fewer wake-ups per
+lockstep step); their per-node parameters go in OUT/logs/plant_params.yaml, keyed by full node name.
 
 launch and launch_ros come with a ROS installation (the Docker image has them); there is no
 launch_ros on PyPI, so the test suite checks this file statically (tests/packaging/test_launch_files.py).
@@ -42,7 +46,7 @@ def _flag(text: str) -> bool:
 
 
 def _arguments(context: LaunchContext) -> dict[str, str]:
-    names = ("namespace", "scenario", "controller", "profile", "use_sim_time", "out", "duration", "seed")
+    names = ("namespace", "scenario", "controller", "profile", "use_sim_time", "out", "duration", "seed", "compose")
     return {name: LaunchConfiguration(name).perform(context) for name in names}
 
 
@@ -88,11 +92,37 @@ def _graph(args: dict[str, str], out: Path) -> list:
                                            "autostart": True}])
     simulator = Node(package="auv_sim", executable="simulator_node", namespace=namespace, output="screen",
                      parameters=[common, {"use_sim_time": False, "wait_every_step": wait_every_step}])
-    done = RegisterEventHandler(OnProcessExit(
-        target_action=simulator,
-        on_exit=[LogInfo(msg="suite: the simulator finished; stopping the nodes (the recorder closes the bag)"),
-                 EmitEvent(event=Shutdown(reason="simulation finished"))]))
+    if _flag(args["compose"]):
+        plant = _plant_container(out, namespace, common, sim_time, wait_every_step, estimator_on)
+        done = _shutdown_after(plant, "the plant container")
+        return [recorder, controller, done, plant]
+    done = _shutdown_after(simulator, "the simulator")
     return [recorder, disturbance, noise, *estimator, reference, controller, done, simulator]
+
+
+def _shutdown_after(action: Node, what: str) -> RegisterEventHandler:
+    """Shut the launch down when ``action`` (the process that drives /clock) exits."""
+    return RegisterEventHandler(OnProcessExit(
+        target_action=action,
+        on_exit=[LogInfo(msg=f"suite: {what} finished; stopping the nodes (the recorder closes the bag)"),
+                 EmitEvent(event=Shutdown(reason="simulation finished"))]))
+
+
+def _plant_container(out: Path, namespace: str, common: dict, sim_time: bool, wait_every_step: bool,
+                     estimator_on: bool) -> Node:
+    """suite_container with the simulator, injectors, [estimator] and guidance; no ``name`` (it would
+    rename every node of the container), per-node parameters in a file keyed by full node name."""
+    prefix = "" if namespace == "/" else f"/{namespace}"
+    per_node = {f"{prefix}/simulator": {"ros__parameters": {"use_sim_time": False, "wait_every_step": wait_every_step}}}
+    followers = ["disturbance_injector", "noise_injector", "guidance"] + (["estimator"] if estimator_on else [])
+    per_node.update({f"{prefix}/{name}": {"ros__parameters": {"use_sim_time": sim_time}} for name in followers})
+    params_file = out / "logs" / "plant_params.yaml"
+    params_file.parent.mkdir(parents=True, exist_ok=True)
+    params_file.write_text(yaml.safe_dump(per_node, sort_keys=False))
+    executables = ["disturbance_node", "noise_node", *(["estimator_node"] if estimator_on else []),
+                   "reference_node", "simulator_node"]
+    return Node(package="auv_msgs_py", executable="suite_container", namespace=namespace, output="screen",
+                arguments=executables, parameters=[common, str(params_file)])
 
 
 def _plan(context: LaunchContext) -> list:
@@ -141,5 +171,7 @@ def generate_launch_description() -> LaunchDescription:
                               description="run folder (default ${AUV_MRAFC_OUT:-./out}/launch_<scenario>_<controller>)"),
         DeclareLaunchArgument("duration", default_value="", description="override simulation.duration (s)"),
         DeclareLaunchArgument("seed", default_value="", description="override simulation.seed"),
+        DeclareLaunchArgument("compose", default_value="false", choices=["true", "false"],
+                              description="simulator, injectors and guidance in one process (suite_container)"),
         OpaqueFunction(function=_plan),
     ])

@@ -133,6 +133,8 @@ def test_suite_launch_starts_the_graph_of_launch_suite_sh() -> None:
              for c in _calls(tree, {"Node"})}
     expected = _launch_suite_graph()
     assert len(expected) == 7, expected
+    # compose:=true (launch_suite.sh --compose) starts the simulator side as one suite_container
+    assert nodes.pop("auv_msgs_py/suite_container") >= {"scenario_file", "wait_for_recorder"}
     assert nodes == expected
     resolve = _calls(tree, {"ExecutableInPackage"})
     assert [(_literal_kw(c, "package", str(rel)), _literal_kw(c, "executable", str(rel))) for c in resolve] == \
