@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import signal
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -73,3 +74,19 @@ def launch_command(scenario: str, controller: str, out: Path, domain: int, durat
     if duration is not None:
         cmd += ["--duration", str(duration)]
     return cmd + (extra or [])
+
+
+def run_launch(scenario: str, controller: str, out: Path, duration: float | None = None,
+               extra: list[str] | None = None) -> tuple[subprocess.CompletedProcess, list[tuple[int, str]]]:
+    """launch_suite.sh in a private domain; (its completed process, what still ran with ``out`` on the
+    command line right after it returned). Leftovers are killed either way."""
+    from ros_domains import private_domain
+
+    try:
+        with private_domain() as domain:
+            proc = subprocess.run(launch_command(scenario, controller, out, domain, duration, extra),
+                                  env=ros_env(domain), capture_output=True, text=True, timeout=150)
+            leftovers = processes_with(str(out))
+    finally:
+        kill_leftovers(str(out))
+    return proc, leftovers

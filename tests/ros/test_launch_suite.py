@@ -34,8 +34,7 @@ from auv_eval.bags.samples import TopicSamples, sample_report, sample_topic
 from auv_eval.experiment.scenario import read_resolved, scenario_path
 from auv_msgs_py.topics import INTERNAL_TOPIC_KEYS, STANDARD_TOPIC_KEYS, TOPICS, concrete_topics
 
-from ros_domains import private_domain
-from ros_process_helpers import VENV_BIN, kill_leftovers, launch_command, processes_with, ros_env
+from ros_process_helpers import VENV_BIN, ros_env, run_launch
 
 DURATION = 1.5
 #: rov_spiral with the standard layout's opt-in topics switched on (a scenario file of its own).
@@ -106,13 +105,7 @@ def runs(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactor
     scenario = _with_recording(scenario, recording, root)
     extra = ["--profile", profile] + (["--seed", str(seed)] if seed is not None else [])
     out = root / "launch"
-    try:
-        with private_domain() as domain:
-            proc = subprocess.run(launch_command(scenario, controller, out, domain, DURATION, extra),
-                                  env=ros_env(domain), capture_output=True, text=True, timeout=150)
-            leftovers = processes_with(str(out))
-    finally:
-        kill_leftovers(str(out))
+    proc, leftovers = run_launch(scenario, controller, out, DURATION, extra)
     cmd = [str(VENV_BIN / "auv-experiment"), "run", "--scenario", scenario, "--controller", controller,
            "--profile", profile, "--duration", str(DURATION), "--out", str(root / "in_process"), "--quiet"]
     if seed is not None:

@@ -14,7 +14,7 @@ from auv_msgs_py.ros_runtime.node_main import EXIT_CONFIG_ERROR, EXIT_LOCKSTEP_T
 from auv_msgs_py.topics import TOPICS
 
 from ros_domains import private_domain
-from ros_process_helpers import VENV_BIN, kill_leftovers, launch_command, processes_with, ros_env
+from ros_process_helpers import VENV_BIN, ros_env, run_launch
 
 DURATION = 1.5
 DIAGNOSTICS = TOPICS["diagnostics"].resolve()
@@ -42,13 +42,7 @@ def test_the_composed_graph_records_the_in_process_bag_bit_for_bit(
         controller: str, scenario: str, profile: str, seed: int, composed: int, tmp_path: Path) -> None:
     out = tmp_path / "launch"
     extra = ["--profile", profile, "--seed", str(seed), "--compose"]
-    try:
-        with private_domain() as domain:
-            proc = subprocess.run(launch_command(scenario, controller, out, domain, DURATION, extra),
-                                  env=ros_env(domain), capture_output=True, text=True, timeout=150)
-            leftovers = processes_with(str(out))
-    finally:
-        kill_leftovers(str(out))
+    proc, leftovers = run_launch(scenario, controller, out, DURATION, extra)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert leftovers == []
     logs = {p.stem for p in (out / "logs").glob("*.log")}
