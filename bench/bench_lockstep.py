@@ -21,8 +21,8 @@
    recording layout (``--layouts``; the scenario resolved with ``--profile``, then its
    ``recording.layout`` set: ``paper`` publishes and records every topic, 17 messages per step,
    ``standard`` what evaluation needs, 8), in the same run so that their ratio is robust to load.
-   Then the composed graph (``launch_suite.sh --compose``: the simulator, injectors and guidance in
-   one process) on the first layout, alone and as two graphs at once against two one-process-per-node
+   Then the composed graph (``launch_suite.sh --compose``: every node but the recorder in one
+   process) on the first layout, alone and as two graphs at once against two one-process-per-node
    graphs at once (what the main job's two lanes do on 2 cores).
 3. Realtime: the same graph with ``simulation.time_mode: realtime``; the bench subscribes to the
    controller's command (thruster_manager/input_stamped) and compares the controller's publish
@@ -224,7 +224,7 @@ def _node_cpu(marker: str) -> dict[str, float]:
                 words = f.read().decode(errors="replace").split("\0")
             if not any(marker in w for w in words):
                 continue
-            names = ["plant_container"] if any(w.endswith("suite_container") for w in words) else \
+            names = ["container"] if any(w.endswith("suite_container") for w in words) else \
                 [w.rsplit("/", 1)[-1] for w in words if w.endswith("_node")]
             if not names:
                 continue
@@ -580,12 +580,12 @@ def main() -> int:
             bound = run_ring(args.ring_seconds)["laps_per_s"]
             c = graph_lockstep(sc, args.controller, args.duration, work, compose=True)
             ratio = c["steps_per_s"] / bound
-            print(f"composed graph lockstep (launch_suite.sh --compose: simulator, injectors and guidance in one "
-                  f"process, controller, recorder; layout {layout}):")
+            print(f"composed graph lockstep (launch_suite.sh --compose: every node but the recorder in one process; "
+                  f"layout {layout}):")
             print(f"  {c['steps_per_s']:8.0f} steps/s  ratio to the ring bound ({bound:.0f} laps/s just before): "
                   f"{ratio:.2f}   (target >= 0.40){'' if ratio >= 0.40 else '  BELOW TARGET'}; "
                   f"{c['steps_per_s'] / results[layout]['steps_per_s']:.2f}x the one-process-per-node graph above")
-            print("  (its critical path crosses 2 processes, plant -> controller -> plant; the ring's 3)")
+            print("  (its critical path stays inside one process; the ring's crosses 3)")
             cpu = c["cpu_us_per_step"]
             print("  CPU per step (us): " + "  ".join(f"{n.removesuffix('_node')} {v:.0f}" for n, v in cpu.items())
                   + f"  total {sum(cpu.values()):.0f} ({sum(cpu.values()) / sum(results[layout]['cpu_us_per_step'].values()):.2f}x)")

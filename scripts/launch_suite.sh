@@ -12,9 +12,9 @@
 # reference, controller, simulator. The simulator
 # drives /clock in lockstep and exits by itself after the last sample; the others are then stopped
 # with SIGINT (SIGTERM, SIGKILL after timeouts), the recorder last so it takes everything.
-# --compose: the simulator, the injectors, the estimator and the guidance run as one process ("plant":
-# auv_msgs_py's suite_container, logs/plant.log); the controller and the recorder keep their own. Same
-# nodes, topics and bag (bit for bit); on 2 cores with two graphs at once ~1.7x the steps/s.
+# --compose: every node but the recorder runs in one process ("graph": auv_msgs_py's suite_container,
+# logs/graph.log), as Nav2's bringup composes its servers. Same nodes, topics and bag (bit for bit);
+# ~2.4x the steps/s of one process per node, one graph alone on 2 cores.
 # Every node starts in --namespace (default /auv: -r __ns:=/auv), so its topics are /NAME/...
 # (/clock and /diagnostics stay global) and the recorder records that namespace.
 # In the Docker image (`ros2` on PATH) nodes start with `ros2 run <pkg> <exe>`; otherwise with the
@@ -250,25 +250,25 @@ driver=simulator  # the process whose exit ends the run
 if [ "$compose" = 1 ]; then
     # One container: -p values every node declares; the per-node ones in a parameter file keyed by
     # each node's full name (what a launch file's composable node descriptions do).
-    plant_params="$out/logs/plant_params.yaml"
+    graph_params="$out/logs/graph_params.yaml"
     ns="${namespace%/}"
-    plant_nodes=(disturbance_node noise_node)
+    graph_nodes=(disturbance_node noise_node)
     {
         echo "$ns/simulator: {ros__parameters: {use_sim_time: false, wait_every_step: $wait_every_step}}"
+        echo "$ns/controller: {ros__parameters: {use_sim_time: true, controller: $controller, autostart: true}}"
         for name in disturbance_injector noise_injector guidance; do
             echo "$ns/$name: {ros__parameters: {use_sim_time: true}}"
         done
         if [ "$estimator_on" = "true" ]; then
             echo "$ns/estimator: {ros__parameters: {use_sim_time: true}}"
-            plant_nodes+=(estimator_node)
+            graph_nodes+=(estimator_node)
         fi
-    } > "$plant_params"
-    plant_nodes+=(reference_node simulator_node)
-    start controller auv_control controller_node "${common[@]}" "use_sim_time:=true" "controller:=$controller" "autostart:=true"
-    start_words=("${plant_nodes[@]}") start_ros_args=(--params-file "$plant_params")
-    start plant auv_msgs_py suite_container "${common[@]}"
+    } > "$graph_params"
+    graph_nodes+=(reference_node controller_node simulator_node)
+    start_words=("${graph_nodes[@]}") start_ros_args=(--params-file "$graph_params")
+    start graph auv_msgs_py suite_container "${common[@]}"
     start_words=() start_ros_args=()
-    driver=plant
+    driver=graph
 else
 start disturbance auv_sim disturbance_node "${common[@]}" "use_sim_time:=true"
 start noise auv_sim noise_node "${common[@]}" "use_sim_time:=true"
@@ -346,7 +346,7 @@ for node in "${started[@]}"; do
     [ "$node" = recorder ] || [ "$node" = "$driver" ] && continue
     stop_group "$node" & stoppers+=($!)
 done
-wait "${stoppers[@]}" 2>/dev/null
+[ ${#stoppers[@]} -gt 0 ] && wait "${stoppers[@]}" 2>/dev/null  # (a bare `wait` would wait for the recorder)
 # The recorder takes what DDS still holds (up to its DRAIN_MAX_S), then closes the bag.
 signal_group INT "${pid_of[recorder]}"
 rec_status=0

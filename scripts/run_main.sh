@@ -7,9 +7,8 @@
 #
 # For each scenario (ideal, wave disturbance and sensor noise on the spiral, and regulation) and
 # each controller (LQR, MRAC, MRAFC) it runs the node graph in lockstep over DDS and records the
-# rosbag2 bag (scripts/launch_suite.sh --compose: the simulator, injectors and guidance in one
-# process, the controller and the recorder in their own; --one-process-per-node: one process per
-# node, the same bags, ~1.7x slower with two lanes on 2 cores), then evaluates all bags offline with
+# rosbag2 bag (scripts/launch_suite.sh --compose: every node but the recorder in one process;
+# --one-process-per-node: one process per node, the same bags, slower), then evaluates all bags offline with
 # `auv-evaluate --compare` and prints the tables next to the paper's. --quick runs 20 s of
 # simulated time per run instead of 125 s; --transport inprocess uses `auv-experiment run` (same
 # cores, same bags, no DDS). --jobs N (default 2): N lanes of runs at once, scenarios dealt round

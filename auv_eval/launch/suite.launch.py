@@ -16,9 +16,9 @@ Namespace and topics: the nodes' topic names are relative, so ``namespace`` move
 stay global. ``use_sim_time`` applies to every node but the
 simulator, which owns /clock.
 
-``compose:=true`` (launch_suite.sh --compose): the simulator, injectors, estimator and guidance run
-in one process, auv_msgs_py's ``suite_container`` (same nodes, topics and bag; fewer wake-ups per
-lockstep step); their per-node parameters go in OUT/logs/plant_params.yaml, keyed by full node name.
+``compose:=true`` (launch_suite.sh --compose): every node but the recorder runs in one process,
+auv_msgs_py's ``suite_container`` (same nodes, topics and bag; fewer wake-ups per lockstep step);
+their per-node parameters go in OUT/logs/graph_params.yaml, keyed by full node name.
 
 launch and launch_ros come with a ROS installation (the Docker image has them); there is no
 launch_ros on PyPI, so the test suite checks this file statically (tests/packaging/test_launch_files.py).
@@ -93,9 +93,8 @@ def _graph(args: dict[str, str], out: Path) -> list:
     simulator = Node(package="auv_sim", executable="simulator_node", namespace=namespace, output="screen",
                      parameters=[common, {"use_sim_time": False, "wait_every_step": wait_every_step}])
     if _flag(args["compose"]):
-        plant = _plant_container(out, namespace, common, sim_time, wait_every_step, estimator_on)
-        done = _shutdown_after(plant, "the plant container")
-        return [recorder, controller, done, plant]
+        graph = _graph_container(out, namespace, common, sim_time, args["controller"], wait_every_step, estimator_on)
+        return [recorder, _shutdown_after(graph, "the node container"), graph]
     done = _shutdown_after(simulator, "the simulator")
     return [recorder, disturbance, noise, *estimator, reference, controller, done, simulator]
 
@@ -108,19 +107,21 @@ def _shutdown_after(action: Node, what: str) -> RegisterEventHandler:
                  EmitEvent(event=Shutdown(reason="simulation finished"))]))
 
 
-def _plant_container(out: Path, namespace: str, common: dict, sim_time: bool, wait_every_step: bool,
+def _graph_container(out: Path, namespace: str, common: dict, sim_time: bool, controller: str, wait_every_step: bool,
                      estimator_on: bool) -> Node:
-    """suite_container with the simulator, injectors, [estimator] and guidance; no ``name`` (it would
-    rename every node of the container), per-node parameters in a file keyed by full node name."""
+    """suite_container with every node but the recorder; no ``name`` (it would rename every node of
+    the container), per-node parameters in a file keyed by full node name."""
     prefix = "" if namespace == "/" else f"/{namespace}"
-    per_node = {f"{prefix}/simulator": {"ros__parameters": {"use_sim_time": False, "wait_every_step": wait_every_step}}}
+    per_node = {f"{prefix}/simulator": {"ros__parameters": {"use_sim_time": False, "wait_every_step": wait_every_step}},
+                f"{prefix}/controller": {"ros__parameters": {"use_sim_time": sim_time, "controller": controller,
+                                                             "autostart": True}}}
     followers = ["disturbance_injector", "noise_injector", "guidance"] + (["estimator"] if estimator_on else [])
     per_node.update({f"{prefix}/{name}": {"ros__parameters": {"use_sim_time": sim_time}} for name in followers})
-    params_file = out / "logs" / "plant_params.yaml"
+    params_file = out / "logs" / "graph_params.yaml"
     params_file.parent.mkdir(parents=True, exist_ok=True)
     params_file.write_text(yaml.safe_dump(per_node, sort_keys=False))
     executables = ["disturbance_node", "noise_node", *(["estimator_node"] if estimator_on else []),
-                   "reference_node", "simulator_node"]
+                   "reference_node", "controller_node", "simulator_node"]
     return Node(package="auv_msgs_py", executable="suite_container", namespace=namespace, output="screen",
                 arguments=executables, parameters=[common, str(params_file)])
 
@@ -172,6 +173,6 @@ def generate_launch_description() -> LaunchDescription:
         DeclareLaunchArgument("duration", default_value="", description="override simulation.duration (s)"),
         DeclareLaunchArgument("seed", default_value="", description="override simulation.seed"),
         DeclareLaunchArgument("compose", default_value="false", choices=["true", "false"],
-                              description="simulator, injectors and guidance in one process (suite_container)"),
+                              description="every node but the recorder in one process (suite_container)"),
         OpaqueFunction(function=_plan),
     ])

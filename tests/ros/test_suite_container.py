@@ -1,5 +1,5 @@
-"""suite_container and ``launch_suite.sh --compose``: the simulator, injectors, estimator and guidance in
-one process over real DDS give the same bag as the in-process runner, bit for bit; the container
+"""suite_container and ``launch_suite.sh --compose``: every node but the recorder in one process, over
+real DDS, gives the same bag as the in-process runner, bit for bit; the container
 refuses what it cannot build with one line and exit 2, and passes a node's failure on as its exit code.
 """
 from __future__ import annotations
@@ -19,9 +19,9 @@ from ros_process_helpers import VENV_BIN, ros_env, run_launch
 DURATION = 1.5
 DIAGNOSTICS = TOPICS["diagnostics"].resolve()
 CONTAINER = str(VENV_BIN / "suite_container")
-CASES = [  # controller, scenario, profile, seed, processes the plant container holds
-    ("mrafc", "paper_noise", "paper", 7, 4),  # noise straight into the feedback, every topic recorded
-    ("lqr", "paper_noise_1p0", "default", 3, 5),  # ... through the estimator node
+CASES = [  # controller, scenario, profile, seed, nodes the container holds
+    ("mrafc", "paper_noise", "paper", 7, 5),  # noise straight into the feedback, every topic recorded
+    ("lqr", "paper_noise_1p0", "default", 3, 6),  # ... through the estimator node
 ]
 
 
@@ -46,11 +46,11 @@ def test_the_composed_graph_records_the_in_process_bag_bit_for_bit(
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert leftovers == []
     logs = {p.stem for p in (out / "logs").glob("*.log")}
-    assert {"plant", "controller", "recorder"} <= logs
-    assert not logs & {"simulator", "noise", "disturbance", "reference", "estimator"}
-    plant_log = (out / "logs" / "plant.log").read_text()
-    assert plant_log.splitlines()[0].count("_node") == composed, plant_log.splitlines()[0]
-    assert "lockstep run complete" in plant_log
+    assert {"graph", "recorder"} <= logs
+    assert not logs & {"simulator", "noise", "disturbance", "reference", "estimator", "controller"}
+    graph_log = (out / "logs" / "graph.log").read_text()
+    assert graph_log.splitlines()[0].count("_node") == composed, graph_log.splitlines()[0]
+    assert "lockstep run complete" in graph_log
 
     ref = tmp_path / "in_process"
     run = subprocess.run([str(VENV_BIN / "auv-experiment"), "run", "--scenario", scenario, "--controller", controller,

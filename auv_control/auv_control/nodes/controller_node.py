@@ -291,6 +291,10 @@ class ControllerNode(SuiteNode, LifecycleNode):
         self._diag_pub.publish(conv.diagnostic_array(max(now_ns, 0), [status]))
 
 
+#: What suite_container builds for this executable (auv_msgs_py.ros_runtime.node_container).
+COMPOSABLE_NODE = ControllerNode
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Console entry point ``controller_node``."""
     return run_node("controller_node", f"{__doc__}\n{PARAMETERS_DOC}", ControllerNode, argv)

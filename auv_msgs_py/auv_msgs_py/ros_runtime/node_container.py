@@ -4,18 +4,19 @@
                   [-r __ns:=/NAME]
 
 Each EXECUTABLE is the console script of a node (``simulator_node``, ``noise_node``,
-``disturbance_node``, ``estimator_node``, ``reference_node``); its module names the object that
-builds the node as ``COMPOSABLE_NODE``. The nodes keep their names, parameters, topics and
+``disturbance_node``, ``estimator_node``, ``reference_node``, ``controller_node``); its module names
+the object that builds the node as ``COMPOSABLE_NODE``. The nodes keep their names, parameters, topics and
 lockstep protocol; they share one context (one DDS participant) and one executor, so a message
 between two of them is delivered by Fast DDS inside the process, and a /clock step wakes one
 process instead of several. ``-p`` values apply to every node (each must declare them); a value for
 one node goes in a parameter file under its full name (``/auv/simulator: {ros__parameters: ...}``).
 
-Why: a lockstep step is a chain of small messages, and on a 2-core machine running two graphs at once
-(the main job's two lanes) every extra process costs wake-ups and context switches. Measured on
-paper_ideal/MRAFC and paper_noise/LQR run side by side (40 s simulated each, 2 cores): 234-238
-steps/s a graph with one process per node, 414-420 with the simulator, injectors and guidance in
-one container (44-50 s against 26-29 s wall); the bags equal bit for bit.
+Why: a lockstep step is a chain of small messages between Python processes, and every process the
+chain crosses costs DDS wake-ups and context switches; composition is what rclcpp suites (Nav2's
+bringup) do for the same reason. Measured on paper_ideal/MRAFC, paper profile, 25 s simulated, one
+graph alone on 2 cores: 582 steps/s with one process per node, 618 with the simulator, injectors
+and guidance composed, 1 418 with the controller composed too (the recorder apart, as launch_suite.sh
+--compose runs it); the bags equal bit for bit.
 
 The container stops when a node stops with a non-zero code (the process exits with that code) or
 when every node has stopped (exit 0); SIGINT / SIGTERM stop it as they stop one node
