@@ -22,8 +22,9 @@
    ``recording.layout`` set: ``paper`` publishes and records every topic, 17 messages per step,
    ``standard`` what evaluation needs, 8), in the same run so that their ratio is robust to load.
    Then the composed graph (``launch_suite.sh --compose``: every node but the recorder in one
-   process) on the first layout, alone and as two graphs at once against two one-process-per-node
-   graphs at once (what the main job's two lanes do on 2 cores).
+   process) on the first layout: alone, its compute nodes alone (one suite_container, no recorder),
+   and as two graphs at once against two one-process-per-node graphs at once (what the main job's
+   two lanes do on 2 cores).
 3. Realtime: the same graph with ``simulation.time_mode: realtime``; the bench subscribes to the
    controller's command (thruster_manager/input_stamped) and compares the controller's publish
    times w_k (DDS source timestamps) with the commands' stamps t_k: control-period jitter =
@@ -309,18 +310,28 @@ NODES = (("disturbance_node", ["-p", "use_sim_time:=true"]), ("noise_node", ["-p
          ("simulator_node", []))
 
 
-def nodes_only_lockstep(sc: Path, controller: str, duration: float) -> dict[str, Any]:
-    """The five compute nodes started directly on resolved file ``sc``, no recorder; speed from a
-    best-effort /clock listener."""
+def _compute_commands(sc: Path, controller: str, compose: bool) -> list[list[str]]:
+    """The command lines of the five compute nodes: one process each, or one suite_container (the
+    controller's own parameters then in a parameter file under its full name)."""
+    bin_dir = Path(sys.executable).parent
+    if not compose:
+        return [[str(bin_dir / exe), "--ros-args", "-p", f"scenario_file:={sc}"] + args
+                + (["-p", f"controller:={controller}"] if exe == "controller_node" else []) for exe, args in NODES]
+    params = sc.with_name(f"{sc.stem}_container_params.yaml")
+    params.write_text(json.dumps({"/auv/controller": {"ros__parameters": {"controller": controller, "autostart": True, "use_sim_time": True}}}))
+    return [[str(bin_dir / "suite_container"), *(exe for exe, _ in NODES), "--ros-args", "-p", f"scenario_file:={sc}",
+             "--params-file", str(params)]]
+
+
+def nodes_only_lockstep(sc: Path, controller: str, duration: float, compose: bool = False) -> dict[str, Any]:
+    """The five compute nodes started directly on resolved file ``sc`` (``compose``: as one
+    suite_container), no recorder; speed from a best-effort /clock listener."""
     domain = random.randint(1, 101)
     env = child_env(domain)
-    bin_dir = Path(sys.executable).parent
     listener = subprocess.Popen([sys.executable, __file__, "--listen-clock", str(duration * 20 + 60)], env=env,
                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    procs = [subprocess.Popen([str(bin_dir / exe), "--ros-args", "-p", f"scenario_file:={sc}"] + args
-                              + (["-p", f"controller:={controller}"] if exe == "controller_node" else []),
-                              env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
-             for exe, args in NODES]
+    procs = [subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+             for cmd in _compute_commands(sc, controller, compose)]
     try:
         procs[-1].wait(timeout=duration * 20 + 60)
         lout, lerr = listener.communicate(timeout=30)
@@ -589,6 +600,10 @@ def main() -> int:
             cpu = c["cpu_us_per_step"]
             print("  CPU per step (us): " + "  ".join(f"{n.removesuffix('_node')} {v:.0f}" for n, v in cpu.items())
                   + f"  total {sum(cpu.values()):.0f} ({sum(cpu.values()) / sum(results[layout]['cpu_us_per_step'].values()):.2f}x)")
+            o = nodes_only_lockstep(sc, args.controller, args.duration, compose=True)
+            o_ratio = o["steps_per_s"] / bound
+            print(f"  compute nodes only, composed (one suite_container, no recorder): {o['steps_per_s']:.0f} steps/s"
+                  f"  ratio {o_ratio:.2f} (target >= 0.60){'' if o_ratio >= 0.60 else '  BELOW TARGET'}")
             separate = two_graphs_at_once(sc, args.controller, args.duration, work, compose=False)
             composed = two_graphs_at_once(sc, args.controller, args.duration, work, compose=True)
             print(f"two graphs at once (the main job's two lanes; layout {layout}): one process per node "

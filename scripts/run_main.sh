@@ -13,8 +13,9 @@
 # simulated time per run instead of 125 s; --transport inprocess uses `auv-experiment run` (same
 # cores, same bags, no DDS). --jobs N (default 2): N lanes of runs at once, scenarios dealt round
 # robin to the lanes, a lane's runs one after the other (runs of one scenario share DIR/SCENARIO,
-# so they never overlap); each graph has its own ROS domain. Two lanes on 2 cores give ~1.35x the
-# steps/s of one (composed graphs: 2 x 414-420 against 618 alone). Creates .venv/ first if needed.
+# so they never overlap); each graph has its own ROS domain. Two composed lanes on 2 cores give
+# ~1.1x the steps/s of one (bench_lockstep "two graphs at once") and overlap the start-ups.
+# Creates .venv/ first if needed.
 # Output: DIR (default out/main_<profile>); DIR/logs/lane<i>.log has each lane's launcher output.
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
