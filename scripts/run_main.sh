@@ -70,6 +70,10 @@ done_file="$out/logs/runs_done"
 # output to DIR/logs/lane<I>.log (and its last lines to stderr when a run fails).
 run_lane() {
     local lane="$1" i scenario controller status log="$out/logs/lane$1.log"
+    # A SIGTERM to the lane itself (e.g. `pkill -f run_main.sh`, which matches the lanes too) stops
+    # its launcher, which stops its nodes, instead of leaving it orphaned; the run is started in the
+    # background and waited for, as bash runs a trap only between commands.
+    trap 'pkill -TERM -P "$BASHPID" 2>/dev/null; wait; exit 143' TERM
     for (( i = lane; i < ${#scenario_list[@]}; i += jobs )); do
         scenario="${scenario_list[$i]}"
         for controller in "${controller_list[@]}"; do
@@ -78,11 +82,12 @@ run_lane() {
             status=0
             if [ "$transport" = "ros" ]; then
                 "$repo/scripts/launch_suite.sh" --scenario "$scenario" --controller "$controller" \
-                    --profile "$profile" --out "$out/$scenario" "${duration_args[@]}" "${compose[@]}" >> "$log" 2>&1 || status=$?
+                    --profile "$profile" --out "$out/$scenario" "${duration_args[@]}" "${compose[@]}" >> "$log" 2>&1 &
             else
                 "$bin/auv-experiment" run --scenario "$scenario" --controller "$controller" \
-                    --profile "$profile" --out "$out/$scenario" "${duration_args[@]}" >> "$log" 2>&1 || status=$?
+                    --profile "$profile" --out "$out/$scenario" "${duration_args[@]}" >> "$log" 2>&1 &
             fi
+            wait "$!" || status=$?
             if [ "$status" -ne 0 ]; then
                 tail -n 15 "$log" >&2
                 echo "run_main: $scenario / $controller failed (status $status; log $log)" >&2

@@ -1,0 +1,63 @@
+"""scripts/run_main.sh's own behaviour (the runs themselves are launch_suite.sh's, tested next door):
+a bad option is one line and exit 2, and a SIGTERM that reaches a lane (``pkill -f run_main.sh``
+matches the lanes, which are subshells of the script) stops that lane's run instead of leaving
+its launcher and nodes running without a parent. Processes are found by the output directory on
+their command lines (/proc)."""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from ros_process_helpers import REPO, processes_with, ros_env, wait_until
+
+RUN_MAIN = REPO / "scripts" / "run_main.sh"
+
+
+def children(pid: int) -> list[int]:
+    """The pids whose parent is ``pid`` (/proc/<pid>/task/*/children)."""
+    found: list[int] = []
+    for task in Path(f"/proc/{pid}/task").glob("*"):
+        try:
+            found += [int(p) for p in (task / "children").read_text().split()]
+        except OSError:
+            continue
+    return found
+
+
+@pytest.mark.parametrize("args, field", [(["--jobs", "0"], "--jobs"), (["--transport", "udp"], "--transport")])
+def test_bad_option_is_one_line_and_exit_2(args: list[str], field: str, tmp_path: Path) -> None:
+    proc = subprocess.run(["bash", str(RUN_MAIN), "--out", str(tmp_path / "out"), *args],
+                          capture_output=True, text=True, timeout=30)
+    assert proc.returncode == 2
+    assert len(proc.stderr.strip().splitlines()) == 1 and field in proc.stderr
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.ros
+def test_sigterm_to_a_lane_stops_its_run(launch_dir: Path) -> None:
+    env = ros_env(0)
+    del env["ROS_DOMAIN_ID"]  # launch_suite.sh takes a free domain of its own in 1..101 (the tests': 102..232)
+    # A full 125 s run (~25 000 lockstep steps): still running when the lane is stopped and for a while after.
+    proc = subprocess.Popen(["bash", str(RUN_MAIN), "--scenarios", "paper_ideal", "--controllers", "lqr",
+                             "--out", str(launch_dir)], env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        container_up = wait_until(lambda: any("suite_container" in cmd for _, cmd in processes_with(str(launch_dir))),
+                                  timeout=90)
+        assert container_up, "the run's suite_container never started"
+        lanes = children(proc.pid)
+        assert len(lanes) == 1, f"expected one lane (a subshell of run_main.sh), found {lanes}"
+        os.kill(lanes[0], signal.SIGTERM)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    assert proc.returncode == 1, err
+    assert "a run failed" in err
+    # The lane waits for its launcher, which stops its nodes before it exits.
+    assert wait_until(lambda: not processes_with(str(launch_dir)), timeout=3), processes_with(str(launch_dir))
