@@ -164,6 +164,26 @@ def require(condition: bool, field: str, problem: str) -> None:
         raise ConfigError(field, problem)
 
 
+def float_tuple(value: Any, n: int, field: str, *, broadcast: bool = False, bound: str = "",
+                labels: str = "") -> tuple[float, ...]:
+    """``n`` finite floats from ``n`` numbers (``broadcast``: or one number for all ``n``), as a tuple
+    so that frozen config dataclasses built in Python stay frozen; ``bound`` ``'>= 0'`` or ``'> 0'``
+    also range-checks them; ``labels`` (e.g. ``" (X, Y, Z, K, M, N)"``) goes into the length error."""
+    if broadcast and isinstance(value, (int, float)) and not isinstance(value, bool):
+        items: tuple[float, ...] = (float(value),) * n
+    else:
+        try:
+            items = tuple(float(v) for v in value)
+        except (TypeError, ValueError):
+            expected = f"a number or {n} numbers" if broadcast else f"{n} numbers"
+            raise ConfigError(field, f"expected {expected}, got {value!r}") from None
+    require(len(items) == n, field, f"expected {n} numbers{labels}, got {len(items)}")
+    checks = {"": lambda v: True, ">= 0": lambda v: v >= 0.0, "> 0": lambda v: v > 0.0}[bound]
+    require(all(math.isfinite(v) and checks(v) for v in items), field,
+            f"must be finite{' and ' + bound if bound else ''}, got {items}")
+    return items
+
+
 def require_mapping(data: Any, field: str) -> Mapping[str, Any]:
     """``data`` if it is a mapping (a YAML section), else ConfigError naming ``field``."""
     if not isinstance(data, Mapping):

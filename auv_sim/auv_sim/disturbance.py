@@ -12,22 +12,13 @@ from typing import Protocol, Sequence
 
 import numpy as np
 
-from auv_msgs_py.config_loading import ConfigError, require
+from auv_msgs_py.config_loading import float_tuple, require
 
 Wrench6 = tuple[float, float, float, float, float, float]
 
 def _as_wrench(value: object, name: str) -> Wrench6:
     """A scalar (same on all six axes) or six numbers, as a tuple of six finite floats."""
-    if isinstance(value, (int, float)) and not isinstance(value, bool):
-        items: tuple[float, ...] = (float(value),) * 6
-    else:
-        try:
-            items = tuple(float(v) for v in value)  # type: ignore[union-attr]
-        except (TypeError, ValueError):
-            raise ConfigError(name, f"expected a number or 6 numbers, got {value!r}") from None
-    require(len(items) == 6, name, f"expected 6 numbers (X, Y, Z, K, M, N), got {len(items)}")
-    require(all(math.isfinite(v) for v in items), name, f"must be finite, got {items}")
-    return items  # type: ignore[return-value]
+    return float_tuple(value, 6, name, broadcast=True, labels=" (X, Y, Z, K, M, N)")  # type: ignore[return-value]
 
 
 def seconds_to_ns(t: float) -> int:

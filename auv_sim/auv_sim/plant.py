@@ -10,16 +10,9 @@ import numpy as np
 
 from .fast_dynamics import ThrustWrench, build_rk4_step, build_thrust_wrench
 from .integrators import INTEGRATORS, integrator_step
-from .vehicle import Vehicle
+from .vehicle import Vehicle, float_list
 
 ArrayLike = Sequence[float] | np.ndarray
-
-
-def _as_list(values: ArrayLike, length: int, name: str) -> list[float]:
-    items = values.tolist() if isinstance(values, np.ndarray) else [float(v) for v in values]
-    if len(items) != length:
-        raise ValueError(f"{name} must have {length} elements, got {len(items)}")
-    return items
 
 
 class Plant:
@@ -64,16 +57,16 @@ class Plant:
         """
         if not dt > 0.0:
             raise ValueError(f"dt must be > 0, got {dt!r}")
-        s = _as_list(x, 12, "x")
-        att = None if attitude_for_model is None else _as_list(attitude_for_model, 3, "attitude_for_model")
+        s = float_list(x, 12, "x")
+        att = None if attitude_for_model is None else float_list(attitude_for_model, 3, "attitude_for_model")
         if self._fused_rk4 is not None:
-            ext = None if tau_ext is None else _as_list(tau_ext, 6, "tau_ext")
-            return np.array(self._fused_rk4(s, _as_list(thrusts, self._n_thrusters, "thrusts"), ext, float(dt), att))
+            ext = None if tau_ext is None else float_list(tau_ext, 6, "tau_ext")
+            return np.array(self._fused_rk4(s, float_list(thrusts, self._n_thrusters, "thrusts"), ext, float(dt), att))
         return np.array(self._advance(s, self._total_wrench(thrusts, tau_ext), float(dt), att))
 
     def _total_wrench(self, thrusts: ArrayLike, tau_ext: Optional[ArrayLike]) -> list[float]:
-        tau = self._thrust_wrench(_as_list(thrusts, self._n_thrusters, "thrusts"))
+        tau = self._thrust_wrench(float_list(thrusts, self._n_thrusters, "thrusts"))
         if tau_ext is not None:
-            ext = _as_list(tau_ext, 6, "tau_ext")
+            ext = float_list(tau_ext, 6, "tau_ext")
             tau = [a + b for a, b in zip(tau, ext)]
         return tau

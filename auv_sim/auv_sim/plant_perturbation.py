@@ -24,9 +24,9 @@ from auv_msgs_py.config_loading import ConfigError, build_dataclass, require, re
 
 from .fast_dynamics import ThrustWrench, WrenchModel, build_relative_state_derivative, build_thrust_wrench
 from .integrators import integrator_step
-from .plant import ArrayLike, Plant, _as_list
-from .vehicle import Vehicle
-from .vehicle_params import VehicleParams, _as_vector3
+from .plant import ArrayLike, Plant
+from .vehicle import Vehicle, float_list
+from .vehicle_params import VehicleParams, as_vector3
 
 Vector3 = tuple[float, float, float]
 _ZERO3: Vector3 = (0.0, 0.0, 0.0)
@@ -60,7 +60,7 @@ class GaussMarkovCurrent:
     time_constant: float
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "std", _as_vector3(self.std, "std"))
+        object.__setattr__(self, "std", as_vector3(self.std, "std"))
         require(all(s >= 0.0 for s in self.std), "std", f"must be >= 0 m/s, got {self.std}")
         require(self.time_constant > 0.0, "time_constant", f"must be > 0 s, got {self.time_constant!r}")
 
@@ -73,7 +73,7 @@ class CurrentConfig:
     gauss_markov: Optional[GaussMarkovCurrent] = None
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "velocity", _as_vector3(self.velocity, "velocity"))
+        object.__setattr__(self, "velocity", as_vector3(self.velocity, "velocity"))
 
     @property
     def active(self) -> bool:
@@ -103,7 +103,7 @@ class PlantPerturbation:
         for name in ("mass_scale", "inertia_scale", "added_mass_scale", "damping_scale"):
             value = getattr(self, name)
             require(math.isfinite(value) and value > 0.0, name, f"must be a finite number > 0, got {value!r}")
-        object.__setattr__(self, "cg_shift", _as_vector3(self.cg_shift, "cg_shift"))
+        object.__setattr__(self, "cg_shift", as_vector3(self.cg_shift, "cg_shift"))
         object.__setattr__(self, "thruster_faults", tuple(self.thruster_faults))
 
     @property
@@ -209,9 +209,9 @@ class PerturbedPlant(Plant):
 
     def _total_wrench(self, thrusts: ArrayLike, tau_ext: Optional[ArrayLike]) -> list[float]:
         wrench = next(w for onset, w in reversed(self._wrenches) if onset <= self.t_ns)
-        tau = wrench(_as_list(thrusts, self._n_thrusters, "thrusts"))
+        tau = wrench(float_list(thrusts, self._n_thrusters, "thrusts"))
         if tau_ext is not None:
-            tau = [a + b for a, b in zip(tau, _as_list(tau_ext, 6, "tau_ext"))]
+            tau = [a + b for a, b in zip(tau, float_list(tau_ext, 6, "tau_ext"))]
         return tau
 
     def step(self, x: ArrayLike, thrusts: ArrayLike, dt: float, tau_ext: Optional[ArrayLike] = None,
@@ -220,11 +220,11 @@ class PerturbedPlant(Plant):
         derivative's ninth to eleventh input), then the clock advances by dt."""
         if not dt > 0.0:
             raise ValueError(f"dt must be > 0, got {dt!r}")
-        s = _as_list(x, 12, "x")
+        s = float_list(x, 12, "x")
         tau = self._total_wrench(thrusts, tau_ext)
         if self.current is not None:
             tau = tau + self.current.advance(float(dt))
-        att = None if attitude_for_model is None else _as_list(attitude_for_model, 3, "attitude_for_model")
+        att = None if attitude_for_model is None else float_list(attitude_for_model, 3, "attitude_for_model")
         self.t_ns += int(round(dt * 1e9))
         return np.array(self._integrate(self._derivative, s, tau, float(dt), att))
 

@@ -6,13 +6,12 @@ x_true), so separate processes and replays agree bit for bit whatever order samp
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Literal, Protocol, Sequence
 
 import numpy as np
 
-from auv_msgs_py.config_loading import ConfigError, require
+from auv_msgs_py.config_loading import float_tuple, require
 
 Vector3 = tuple[float, float, float]
 State12 = tuple[float, float, float, float, float, float, float, float, float, float, float, float]
@@ -22,17 +21,7 @@ _ZERO_STATE: State12 = (0.0,) * 12  # type: ignore[assignment]
 
 def std_vector(value: object, n: int, name: str, positive: bool = False) -> tuple[float, ...]:
     """n standard deviations from one number (all n alike) or n numbers, finite and >= 0 (> 0 if positive)."""
-    if isinstance(value, (int, float)) and not isinstance(value, bool):
-        items: tuple[float, ...] = (float(value),) * n
-    else:
-        try:
-            items = tuple(float(v) for v in value)  # type: ignore[union-attr]
-        except (TypeError, ValueError):
-            raise ConfigError(name, f"expected a number or {n} numbers, got {value!r}") from None
-    require(len(items) == n, name, f"expected {n} numbers, got {len(items)}")
-    ok = all(math.isfinite(v) and (v > 0.0 if positive else v >= 0.0) for v in items)
-    require(ok, name, f"must be finite and {'> 0' if positive else '>= 0'}, got {items}")
-    return items
+    return float_tuple(value, n, name, broadcast=True, bound="> 0" if positive else ">= 0")
 
 
 def _std3(value: object, name: str) -> Vector3:
@@ -81,10 +70,7 @@ class GaussianNoiseConfig:
         require(self.seed >= 0, "seed", f"must be >= 0, got {self.seed}")
         for name in ("position_std", "attitude_std", "linear_velocity_std", "angular_velocity_std"):
             object.__setattr__(self, name, _std3(getattr(self, name), name))
-        bias = tuple(float(b) for b in self.bias)
-        require(len(bias) == 12, "bias", f"expected 12 numbers (eta then nu), got {len(bias)}")
-        require(all(math.isfinite(b) for b in bias), "bias", "must be finite")
-        object.__setattr__(self, "bias", bias)
+        object.__setattr__(self, "bias", float_tuple(self.bias, 12, "bias", labels=" (eta then nu)"))
         p = self.dropout_probability
         require(0.0 <= p < 1.0, "dropout_probability", f"must be in [0, 1), got {p}")
 

@@ -38,7 +38,8 @@ def _read_only(a: np.ndarray) -> np.ndarray:
     return a
 
 
-def _as_list(values: ArrayLike, length: int, name: str) -> list[float]:
+def float_list(values: ArrayLike, length: int, name: str) -> list[float]:
+    """``length`` numbers as a Python float list (the fast path of the scalar dynamics), else ValueError."""
     items = values.tolist() if isinstance(values, np.ndarray) else [float(v) for v in values]
     if len(items) != length:
         raise ValueError(f"{name} must have {length} elements, got {len(items)}")
@@ -189,7 +190,7 @@ class Vehicle:
         ``attitude_for_model``: optional (phi, theta, psi) used in J(eta) and g(eta) instead of the
         state's own angles (the authors' noise variant, MODEL.md section 4).
         """
-        s = _as_list(x, 12, "x")
-        t = _as_list(tau, 6, "tau")
-        att = None if attitude_for_model is None else _as_list(attitude_for_model, 3, "attitude_for_model")
+        s = float_list(x, 12, "x")
+        t = float_list(tau, 6, "tau")
+        att = None if attitude_for_model is None else float_list(attitude_for_model, 3, "attitude_for_model")
         return np.array(self._state_derivative(s, t, att))

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from auv_msgs_py.config_loading import ConfigError, load_dataclass, require
+from auv_msgs_py.config_loading import float_tuple, load_dataclass, require
 
 from .kinematics import skew
 
@@ -21,15 +21,9 @@ Vector3 = tuple[float, float, float]
 _UNIT_NORM_TOLERANCE = 1e-9
 
 
-def _as_vector3(value: object, name: str) -> Vector3:
-    """Coerce a 3-sequence of numbers to a float tuple (so params built in Python are also frozen)."""
-    try:
-        items = tuple(float(v) for v in value)  # type: ignore[union-attr]
-    except (TypeError, ValueError):
-        raise ConfigError(name, f"expected 3 numbers, got {value!r}") from None
-    require(len(items) == 3, name, f"expected 3 numbers, got {len(items)}")
-    require(all(math.isfinite(v) for v in items), name, f"must be finite, got {items}")
-    return items  # type: ignore[return-value]
+def as_vector3(value: object, name: str) -> Vector3:
+    """Three finite numbers as a float tuple (so params built in Python are also frozen)."""
+    return float_tuple(value, 3, name)  # type: ignore[return-value]
 
 
 def _set(obj: object, name: str, value: object) -> None:
@@ -181,8 +175,8 @@ class ThrusterParams:
 
     def __post_init__(self) -> None:
         require(bool(self.name.strip()), "name", "must be a non-empty string")
-        _set(self, "position", _as_vector3(self.position, "position"))
-        direction = _as_vector3(self.direction, "direction")
+        _set(self, "position", as_vector3(self.position, "position"))
+        direction = as_vector3(self.direction, "direction")
         norm = math.sqrt(sum(c * c for c in direction))
         require(
             abs(norm - 1.0) <= _UNIT_NORM_TOLERANCE,
@@ -225,8 +219,8 @@ class VehicleParams:
         require(self.mass > 0.0, "mass", f"must be > 0, got {self.mass}")
         require(self.gravity > 0.0, "gravity", f"must be > 0, got {self.gravity}")
         require(self.water_density > 0.0, "water_density", f"must be > 0, got {self.water_density}")
-        _set(self, "center_of_gravity", _as_vector3(self.center_of_gravity, "center_of_gravity"))
-        _set(self, "center_of_buoyancy", _as_vector3(self.center_of_buoyancy, "center_of_buoyancy"))
+        _set(self, "center_of_gravity", as_vector3(self.center_of_gravity, "center_of_gravity"))
+        _set(self, "center_of_buoyancy", as_vector3(self.center_of_buoyancy, "center_of_buoyancy"))
         if self.buoyancy is not None:
             require(self.buoyancy >= 0.0, "buoyancy", f"must be >= 0, got {self.buoyancy}")
             require(
