@@ -21,10 +21,13 @@ stamp="$(cat "$repo"/requirements*.txt "$repo"/auv_*/setup.py | sha256sum | cut 
 installed="$(cat "$stamp_file" 2>/dev/null || true)"  # "<hash>" (dev) or "<hash> runtime"
 pip=("$venv/bin/python" -m pip --disable-pip-version-check -q)
 # Install speed, measured on a fresh clone (2 cores): --no-compile skips byte-compiling every module
-# of the ~660 MB of wheels (32 -> 16 s; Python compiles what it imports, once); the five packages
+# of the ~660 MB of wheels (32 -> 16 s; warm_bytecode.py compiles what the code imports); the five packages
 # are built with the venv's own setuptools instead of one isolated build environment each (18 -> 8 s
 # with the pin below; setuptools >= 70.1 builds editable wheels without the `wheel` package).
 build_tools=(pip==26.3.1 setuptools==75.8.0)
+# What scripts/warm_bytecode.py compiles instead: the modules these trees import (--no-compile and
+# PYTHONDONTWRITEBYTECODE=1 would otherwise have every process compile its imports again).
+sources=("$repo/auv_msgs_py" "$repo/auv_sim" "$repo/auv_guidance" "$repo/auv_control" "$repo/auv_eval")
 
 if [[ "$installed" == "$stamp" || "$installed" == "$stamp$tag" ]]; then
   exit 0
@@ -32,6 +35,7 @@ fi
 if [[ "$installed" == "$stamp runtime" ]]; then  # up to date, only the development requirements missing
   echo "[bootstrap] adding the development requirements to $venv" >&2
   "${pip[@]}" install --no-compile -r "$repo/requirements-dev.txt"
+  "$venv/bin/python" "$repo/scripts/warm_bytecode.py" "${sources[@]}" "$repo/tests" "$repo/bench"
   echo "$stamp" > "$stamp_file"
   exit 0
 fi
@@ -45,5 +49,7 @@ fi
 "${pip[@]}" install --no-deps --no-build-isolation --config-settings editable_mode=compat -e "$repo/auv_msgs_py" -e "$repo/auv_sim" -e "$repo/auv_guidance" \
   -e "$repo/auv_control" -e "$repo/auv_eval"
 "$venv/bin/python" -c "import rclpy, auv_msgs_py, auv_sim, auv_guidance, auv_control, auv_eval"
+if [[ "$level" == "dev" ]]; then sources+=("$repo/tests" "$repo/bench"); fi
+"$venv/bin/python" "$repo/scripts/warm_bytecode.py" "${sources[@]}"
 echo "$stamp$tag" > "$stamp_file"
 echo "[bootstrap] ready" >&2
