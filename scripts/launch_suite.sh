@@ -223,6 +223,9 @@ facts_file="$out/logs/scenario_facts.txt"
 rm -f "$facts_file"
 resolve_args=(resolve --scenario "$scenario" --profile "$profile" --controller "$controller" --out "$scenario_file"
               --facts "$facts_file")
+# --compose: the same call writes the container's per-node parameter file (auv_eval.experiment.node_graph)
+graph_params="$out/logs/graph_params.yaml"
+[ "$compose" = 1 ] && resolve_args+=(--graph-params "$graph_params" --namespace "$namespace")
 [ -n "$seed" ] && resolve_args+=(--seed "$seed")
 [ -n "$duration" ] && resolve_args+=(--duration "$duration")
 if ! "${resolve_cmd[@]}" "${resolve_args[@]}" > "$out/logs/resolve.log" 2>&1; then
@@ -233,7 +236,9 @@ fi
 cp "$scenario_file" "$run_dir/scenario.yaml"
 
 # ---------------------------------------------------------------- start the graph
-if ! read -r n_samples every_step estimator_on < "$facts_file" || [ -z "${estimator_on:-}" ]; then
+graph_nodes=()  # line 2 of the facts: the executables suite_container runs, in start order
+if ! { read -r n_samples every_step estimator_on && read -r -a graph_nodes; } < "$facts_file" \
+        || [ -z "${estimator_on:-}" ] || [ ${#graph_nodes[@]} -eq 0 ]; then
     echo "launch_suite: cannot read $scenario_file (see $out/logs/resolve.log)" >&2
     exit 2
 fi
@@ -248,23 +253,8 @@ wait_every_step="false"
 [ "$every_step" = "false" ] && wait_every_step="true"
 driver=simulator  # the process whose exit ends the run
 if [ "$compose" = 1 ]; then
-    # One container: -p values every node declares; the per-node ones in a parameter file keyed by
-    # each node's full name (what a launch file's composable node descriptions do).
-    graph_params="$out/logs/graph_params.yaml"
-    ns="${namespace%/}"
-    graph_nodes=(disturbance_node noise_node)
-    {
-        echo "$ns/simulator: {ros__parameters: {use_sim_time: false, wait_every_step: $wait_every_step}}"
-        echo "$ns/controller: {ros__parameters: {use_sim_time: true, controller: $controller, autostart: true}}"
-        for name in disturbance_injector noise_injector guidance; do
-            echo "$ns/$name: {ros__parameters: {use_sim_time: true}}"
-        done
-        if [ "$estimator_on" = "true" ]; then
-            echo "$ns/estimator: {ros__parameters: {use_sim_time: true}}"
-            graph_nodes+=(estimator_node)
-        fi
-    } > "$graph_params"
-    graph_nodes+=(reference_node controller_node simulator_node)
+    # One container: -p values every node declares; the per-node ones in the parameter file keyed by
+    # each node's full name that resolve wrote (what a launch file's composable node descriptions do).
     start_words=("${graph_nodes[@]}") start_ros_args=(--params-file "$graph_params")
     start graph auv_msgs_py suite_container "${common[@]}"
     start_words=() start_ros_args=()

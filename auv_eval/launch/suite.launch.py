@@ -29,7 +29,6 @@ import os
 import shutil
 from pathlib import Path
 
-import yaml
 from launch import LaunchContext, LaunchDescription
 from launch.actions import DeclareLaunchArgument, EmitEvent, ExecuteProcess, LogInfo, OpaqueFunction, RegisterEventHandler
 from launch.event_handlers import OnProcessExit
@@ -37,6 +36,8 @@ from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from launch_ros.substitutions import ExecutableInPackage
+
+from auv_eval.experiment.node_graph import composed_executables, graph_facts, write_composed_parameters
 
 RECORDER_CLOSE_TIMEOUT_S = "30"  # SIGINT -> SIGTERM: the recorder drains DDS and closes the bag
 
@@ -58,14 +59,6 @@ def _out_dir(args: dict[str, str]) -> Path:
     return (Path(os.environ.get("AUV_MRAFC_OUT", "out")) / f"launch_{stem}_{args['controller']}").resolve()
 
 
-def _scenario_facts(scenario_file: Path) -> tuple[bool, bool]:
-    """(the controller runs every plant step: launch_suite.sh's rule for wait_every_step, the estimator is on)."""
-    data = yaml.safe_load(scenario_file.read_text())
-    simulation = data["simulation"]
-    every_step = round(float(simulation["control_period"]) / float(simulation["dt"])) == 1
-    return every_step, bool((data.get("estimator") or {}).get("enabled", False))
-
-
 def _graph(args: dict[str, str], out: Path) -> list:
     """The nodes (six, seven with the estimator), started once OUT/scenario.yaml exists; shutdown when the
     simulator exits."""
@@ -73,8 +66,8 @@ def _graph(args: dict[str, str], out: Path) -> list:
     namespace = args["namespace"].strip("/") or "/"  # "" = the root namespace
     sim_time = _flag(args["use_sim_time"])
     common = {"scenario_file": scenario_file, "wait_for_recorder": True}
-    every_step, estimator_on = _scenario_facts(out / "scenario.yaml")
-    wait_every_step = not every_step
+    facts = graph_facts(out / "scenario.yaml")
+    estimator_on, wait_every_step = facts.estimator_on, facts.wait_every_step
     recorder = Node(package="auv_eval", executable="recorder_node", namespace=namespace, output="screen",
                     sigterm_timeout=RECORDER_CLOSE_TIMEOUT_S,
                     parameters=[{"bag_path": str(out / args["controller"] / "bag"),
@@ -93,7 +86,12 @@ def _graph(args: dict[str, str], out: Path) -> list:
     simulator = Node(package="auv_sim", executable="simulator_node", namespace=namespace, output="screen",
                      parameters=[common, {"use_sim_time": False, "wait_every_step": wait_every_step}])
     if _flag(args["compose"]):
-        graph = _graph_container(out, namespace, common, sim_time, args["controller"], wait_every_step, estimator_on)
+        # every node but the recorder in one suite_container; no ``name`` (it would rename every node of the
+        # container), per-node parameters in a file keyed by full node name (auv_eval.experiment.node_graph)
+        params_file = write_composed_parameters(out / "logs" / "graph_params.yaml", namespace, args["controller"],
+                                                facts, use_sim_time=sim_time)
+        graph = Node(package="auv_msgs_py", executable="suite_container", namespace=namespace, output="screen",
+                     arguments=composed_executables(facts), parameters=[common, str(params_file)])
         return [recorder, _shutdown_after(graph, "the node container"), graph]
     done = _shutdown_after(simulator, "the simulator")
     return [recorder, disturbance, noise, *estimator, reference, controller, done, simulator]
@@ -105,25 +103,6 @@ def _shutdown_after(action: Node, what: str) -> RegisterEventHandler:
         target_action=action,
         on_exit=[LogInfo(msg=f"suite: {what} finished; stopping the nodes (the recorder closes the bag)"),
                  EmitEvent(event=Shutdown(reason="simulation finished"))]))
-
-
-def _graph_container(out: Path, namespace: str, common: dict, sim_time: bool, controller: str, wait_every_step: bool,
-                     estimator_on: bool) -> Node:
-    """suite_container with every node but the recorder; no ``name`` (it would rename every node of
-    the container), per-node parameters in a file keyed by full node name."""
-    prefix = "" if namespace == "/" else f"/{namespace}"
-    per_node = {f"{prefix}/simulator": {"ros__parameters": {"use_sim_time": False, "wait_every_step": wait_every_step}},
-                f"{prefix}/controller": {"ros__parameters": {"use_sim_time": sim_time, "controller": controller,
-                                                             "autostart": True}}}
-    followers = ["disturbance_injector", "noise_injector", "guidance"] + (["estimator"] if estimator_on else [])
-    per_node.update({f"{prefix}/{name}": {"ros__parameters": {"use_sim_time": sim_time}} for name in followers})
-    params_file = out / "logs" / "graph_params.yaml"
-    params_file.parent.mkdir(parents=True, exist_ok=True)
-    params_file.write_text(yaml.safe_dump(per_node, sort_keys=False))
-    executables = ["disturbance_node", "noise_node", *(["estimator_node"] if estimator_on else []),
-                   "reference_node", "controller_node", "simulator_node"]
-    return Node(package="auv_msgs_py", executable="suite_container", namespace=namespace, output="screen",
-                arguments=executables, parameters=[common, str(params_file)])
 
 
 def _plan(context: LaunchContext) -> list:

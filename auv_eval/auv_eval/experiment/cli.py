@@ -4,7 +4,8 @@
                      --out DIR [--seed N] [--duration S] [--no-bag] [--odometry-round-trip]
                      [--live [PORT]] [--live-rate R]   (Foxglove live view: docs/foxglove.md)
   auv-experiment resolve --scenario NAME|FILE.yaml --profile paper|default [--controller C] [--seed N]
-                     [--duration S] --out FILE
+                     [--duration S] --out FILE [--facts FILE] [--graph-params FILE [--namespace NS]]
+                     (--facts / --graph-params: what scripts/launch_suite.sh needs, experiment/node_graph.py)
   auv-experiment sweep --scenario NAME|FILE --controller lqr|mrac|mrafc|all --profile paper|default --out DIR
                      [--seeds N | --seed-list a,b] [--disturbance-amplitudes a,b] [--noise-levels k1,k2]
                      [--duration S] [--jobs N] [--definition NAME|FILE] [--scheduler processes|local|ADDRESS]
@@ -78,8 +79,12 @@ def build_parser() -> argparse.ArgumentParser:
     _scenario_arguments(res, CONTROLLER_CHOICES[:-1])
     res.add_argument("--out", required=True, type=Path, help="resolved scenario file to write")
     res.add_argument("--facts", type=Path, default=None,
-                     help="also write one line 'SAMPLES EVERY_STEP ESTIMATOR' of the resolved file here "
-                          "(scripts/launch_suite.sh: saves a Python start-up per run)")
+                     help="also write the line 'SAMPLES EVERY_STEP ESTIMATOR' of the resolved file here, and a second "
+                          "line with the executables suite_container runs (scripts/launch_suite.sh: saves a "
+                          "Python start-up per run)")
+    res.add_argument("--graph-params", type=Path, default=None, metavar="FILE",
+                     help="also write the composed graph's per-node parameter file (launch_suite.sh --compose)")
+    res.add_argument("--namespace", default="/auv", help="the nodes' namespace, for --graph-params (default /auv)")
     sub.add_parser("list", help="list the shipped scenarios")
     from ..sweeps.cli_arguments import add_sweep_arguments
 
@@ -104,26 +109,19 @@ def _cmd_list() -> int:
 
 
 def _cmd_resolve(args: argparse.Namespace) -> int:
+    from .node_graph import composed_executables, graph_facts, write_composed_parameters
     from .scenario import resolve_scenario, write_resolved
 
     sc = resolve_scenario(args.scenario, _profile(args), _overrides(args, args.controller))
     write_resolved(sc, args.out)
-    if args.facts is not None:
-        args.facts.write_text(launch_facts(args.out) + "\n")
+    if args.facts is not None or args.graph_params is not None:
+        facts = graph_facts(args.out)  # read back as the nodes will read it
+        if args.facts is not None:
+            args.facts.write_text(f"{facts.line()}\n{' '.join(composed_executables(facts))}\n")
+        if args.graph_params is not None:
+            write_composed_parameters(args.graph_params, args.namespace, sc.controller.name, facts)
     print(str(args.out))
     return 0
-
-
-def launch_facts(path: Path) -> str:
-    """What scripts/launch_suite.sh needs of resolved file ``path``: the number of samples (N + 1),
-    whether the controller runs every plant step and whether the estimator is on ('true'/'false'),
-    read back from the file as the nodes will read it."""
-    from .scenario import read_resolved
-
-    r = read_resolved(path)
-    s = r.simulation
-    every_step = round(s.control_period / s.dt) == 1
-    return f"{s.n_steps + 1} {str(every_step).lower()} {str(r.estimator.enabled).lower()}"
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
