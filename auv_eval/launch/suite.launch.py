@@ -37,7 +37,7 @@ from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from launch_ros.substitutions import ExecutableInPackage
 
-from auv_eval.experiment.node_graph import composed_executables, graph_facts, write_composed_parameters
+from auv_eval.experiment.node_graph import composed_executables, read_facts, write_composed_parameters
 
 RECORDER_CLOSE_TIMEOUT_S = "30"  # SIGINT -> SIGTERM: the recorder drains DDS and closes the bag
 
@@ -66,7 +66,7 @@ def _graph(args: dict[str, str], out: Path) -> list:
     namespace = args["namespace"].strip("/") or "/"  # "" = the root namespace
     sim_time = _flag(args["use_sim_time"])
     common = {"scenario_file": scenario_file, "wait_for_recorder": True}
-    facts = graph_facts(out / "scenario.yaml")
+    facts = read_facts(out / "logs" / "scenario_facts.txt")  # written by the resolve call
     estimator_on, wait_every_step = facts.estimator_on, facts.wait_every_step
     recorder = Node(package="auv_eval", executable="recorder_node", namespace=namespace, output="screen",
                     sigterm_timeout=RECORDER_CLOSE_TIMEOUT_S,
@@ -114,9 +114,10 @@ def _plan(context: LaunchContext) -> list:
         return [LogInfo(msg=f"suite: {bag} exists (the recorder never overwrites a bag): choose another out:="),
                 EmitEvent(event=Shutdown(reason="bag exists"))]
     (out / args["controller"]).mkdir(parents=True, exist_ok=True)
+    (out / "logs").mkdir(exist_ok=True)
     cmd = [ExecutableInPackage(executable="auv-experiment", package="auv_eval"), "resolve",
            "--scenario", args["scenario"], "--profile", args["profile"], "--controller", args["controller"],
-           "--out", str(out / "scenario.yaml")]
+           "--out", str(out / "scenario.yaml"), "--facts", str(out / "logs" / "scenario_facts.txt")]
     if args["duration"]:
         cmd += ["--duration", args["duration"]]
     if args["seed"]:

@@ -3,6 +3,8 @@ graph's executables and per-node parameter file, as launch_suite.sh (through ``a
 resolve --facts --graph-params``) and suite.launch.py both take them."""
 from __future__ import annotations
 
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -12,8 +14,10 @@ from auv_eval.experiment.node_graph import (
     GraphFacts,
     composed_executables,
     composed_parameters,
+    facts_text,
     full_node_name,
     graph_facts,
+    read_facts,
 )
 from experiment_cli_process import run_cli
 from ros_test_processes import resolved_scenario
@@ -58,6 +62,21 @@ def test_each_node_gets_its_own_parameters() -> None:
     assert "/rov1/estimator" not in wall and wall["/rov1/guidance"]["ros__parameters"] == {"use_sim_time": False}
 
 
+@pytest.mark.parametrize("facts", [GraphFacts(25001, True, False), GraphFacts(3, False, True)])
+def test_the_facts_file_reads_back(facts: GraphFacts, tmp_path: Path) -> None:
+    (tmp_path / "facts.txt").write_text(facts_text(facts))
+    assert read_facts(tmp_path / "facts.txt") == facts
+
+
+def test_importing_it_needs_neither_numpy_nor_the_packages_below() -> None:
+    # suite.launch.py imports it in the Python that runs `ros2 launch` (the ROS image's system Python)
+    code = ("import sys; import auv_eval.experiment.node_graph; "
+            "print(sorted(m for m in ('numpy', 'auv_sim', 'auv_control', 'auv_msgs_py') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "[]"
+
+
 def test_resolve_writes_the_facts_and_the_parameter_file(tmp_path: Path) -> None:
     facts, params = tmp_path / "facts.txt", tmp_path / "logs" / "graph_params.yaml"
     proc = run_cli("resolve", "--scenario", "paper_noise_1p0", "--profile", "default", "--controller", "lqr",
@@ -66,4 +85,5 @@ def test_resolve_writes_the_facts_and_the_parameter_file(tmp_path: Path) -> None
     assert proc.returncode == 0, proc.stderr
     resolved = graph_facts(tmp_path / "scenario.yaml")
     assert facts.read_text().splitlines() == [resolved.line(), " ".join(composed_executables(resolved))]
+    assert read_facts(facts) == resolved
     assert yaml.safe_load(params.read_text()) == composed_parameters("/rov2", "lqr", resolved)

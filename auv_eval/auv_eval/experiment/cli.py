@@ -109,7 +109,7 @@ def _cmd_list() -> int:
 
 
 def _cmd_resolve(args: argparse.Namespace) -> int:
-    from .node_graph import composed_executables, graph_facts, write_composed_parameters
+    from .node_graph import facts_text, graph_facts, write_composed_parameters
     from .scenario import resolve_scenario, write_resolved
 
     sc = resolve_scenario(args.scenario, _profile(args), _overrides(args, args.controller))
@@ -117,7 +117,7 @@ def _cmd_resolve(args: argparse.Namespace) -> int:
     if args.facts is not None or args.graph_params is not None:
         facts = graph_facts(args.out)  # read back as the nodes will read it
         if args.facts is not None:
-            args.facts.write_text(f"{facts.line()}\n{' '.join(composed_executables(facts))}\n")
+            args.facts.write_text(facts_text(facts))
         if args.graph_params is not None:
             write_composed_parameters(args.graph_params, args.namespace, sc.controller.name, facts)
     print(str(args.out))

@@ -1,11 +1,13 @@
 """The suite's node graph as data, for the two things that start it: scripts/launch_suite.sh (through
 ``auv-experiment resolve --facts``) and launch/suite.launch.py.
 
-What a resolved scenario decides about the graph (``GraphFacts``), and how ``suite_container`` runs
+What a resolved scenario decides about the graph (``GraphFacts``, read once by ``auv-experiment
+resolve --facts`` and passed on as a line of text), and how ``suite_container`` runs
 every node but the recorder (``--compose``): the executables in start order and a parameter file
 with each node's own values under its full name, the way a launch file's composable node
 descriptions carry per-node parameters. The values every node shares (``scenario_file``,
-``wait_for_recorder``) stay on the command line.
+``wait_for_recorder``) stay on the command line. Imports only the standard library and yaml at module
+level: suite.launch.py imports it in the Python that runs ``ros2 launch``.
 """
 from __future__ import annotations
 
@@ -48,6 +50,19 @@ def graph_facts(resolved: Path) -> GraphFacts:
     s = r.simulation
     return GraphFacts(samples=s.n_steps + 1, every_step=round(s.control_period / s.dt) == 1,
                       estimator_on=bool(r.estimator.enabled))
+
+
+def facts_text(facts: GraphFacts) -> str:
+    """The facts file ``auv-experiment resolve --facts`` writes: the facts line, then the executables
+    suite_container runs (launch_suite.sh reads both lines with ``read``)."""
+    return f"{facts.line()}\n{' '.join(composed_executables(facts))}\n"
+
+
+def read_facts(path: Path) -> GraphFacts:
+    """GraphFacts from a facts file (what suite.launch.py reads: plain text, so the launch file needs
+    neither numpy nor the scenario validation in the Python that runs ``ros2 launch``)."""
+    samples, every_step, estimator_on = path.read_text().splitlines()[0].split()
+    return GraphFacts(samples=int(samples), every_step=every_step == "true", estimator_on=estimator_on == "true")
 
 
 def composed_executables(facts: GraphFacts) -> list[str]:
