@@ -178,7 +178,10 @@ stop_all() {
 
 on_exit() {
     local status=$?
-    trap - EXIT INT TERM HUP
+    # A second Ctrl-C or SIGTERM (run_main.sh sends one to each launcher it stops) must not cut the
+    # cleanup short and orphan the nodes: stop_all has its own SIGTERM / SIGKILL deadlines.
+    trap - EXIT
+    trap '' INT TERM HUP
     cleaning=1
     stop_all
     exit "$status"

@@ -70,10 +70,10 @@ done_file="$out/logs/runs_done"
 # output to DIR/logs/lane<I>.log (and its last lines to stderr when a run fails).
 run_lane() {
     local lane="$1" i scenario controller status log="$out/logs/lane$1.log"
-    # A SIGTERM to the lane itself (e.g. `pkill -f run_main.sh`, which matches the lanes too) stops
-    # its launcher, which stops its nodes, instead of leaving it orphaned; the run is started in the
-    # background and waited for, as bash runs a trap only between commands.
-    trap 'pkill -TERM -P "$BASHPID" 2>/dev/null; wait; exit 143' TERM
+    # A Ctrl-C or SIGTERM that reaches the lane itself (`pkill -f run_main.sh` matches the lanes too)
+    # stops its launcher, which stops its nodes, and waits for that instead of leaving it orphaned;
+    # the run is started in the background and waited for, as bash runs a trap only between commands.
+    trap 'pkill -TERM -P "$BASHPID" 2>/dev/null; wait; exit 143' INT TERM
     for (( i = lane; i < ${#scenario_list[@]}; i += jobs )); do
         scenario="${scenario_list[$i]}"
         for controller in "${controller_list[@]}"; do

@@ -1,7 +1,8 @@
 """scripts/run_main.sh's own behaviour (the runs themselves are launch_suite.sh's, tested next door):
-a bad option is one line and exit 2, and a SIGTERM that reaches a lane (``pkill -f run_main.sh``
+a bad option is one line and exit 2; a SIGTERM that reaches a lane (``pkill -f run_main.sh``
 matches the lanes, which are subshells of the script) stops that lane's run instead of leaving
-its launcher and nodes running without a parent. Processes are found by the output directory on
+its launcher and nodes running without a parent; Ctrl-C (SIGINT to the whole process group, both
+lanes running) ends the job with 130 and nothing of it left running. Processes are found by the output directory on
 their command lines (/proc)."""
 from __future__ import annotations
 
@@ -37,18 +38,40 @@ def test_bad_option_is_one_line_and_exit_2(args: list[str], field: str, tmp_path
     assert not (tmp_path / "out").exists()
 
 
-@pytest.mark.ros
-def test_sigterm_to_a_lane_stops_its_run(launch_dir: Path) -> None:
+def _start(out: Path, scenarios: str) -> subprocess.Popen:
     env = ros_env(0)
     del env["ROS_DOMAIN_ID"]  # launch_suite.sh takes a free domain of its own in 1..101 (the tests': 102..232)
-    # A full 125 s run (~25 000 lockstep steps): still running when the lane is stopped and for a while after.
-    proc = subprocess.Popen(["bash", str(RUN_MAIN), "--scenarios", "paper_ideal", "--controllers", "lqr",
-                             "--out", str(launch_dir)], env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    # Full 125 s runs (~25 000 lockstep steps): still running when the test intervenes and for a while after.
+    return subprocess.Popen(["bash", str(RUN_MAIN), "--scenarios", scenarios, "--controllers", "lqr", "--out", str(out)],
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+
+
+def _containers_up(out: Path, n: int) -> bool:
+    return wait_until(lambda: sum("suite_container" in cmd for _, cmd in processes_with(str(out))) >= n, timeout=90)
+
+
+@pytest.mark.ros
+def test_ctrl_c_stops_both_lanes_and_leaves_nothing(launch_dir: Path) -> None:
+    proc = _start(launch_dir, "paper_ideal paper_noise")
     try:
-        container_up = wait_until(lambda: any("suite_container" in cmd for _, cmd in processes_with(str(launch_dir))),
-                                  timeout=90)
-        assert container_up, "the run's suite_container never started"
+        assert _containers_up(launch_dir, 2), "the two runs' suite_containers never started"
+        os.killpg(proc.pid, signal.SIGINT)  # what a terminal's Ctrl-C does
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    assert proc.returncode == 130, err
+    assert "interrupted" in err
+    # Every launcher has stopped its nodes before the job exits.
+    assert wait_until(lambda: not processes_with(str(launch_dir)), timeout=3), processes_with(str(launch_dir))
+
+
+@pytest.mark.ros
+def test_sigterm_to_a_lane_stops_its_run(launch_dir: Path) -> None:
+    proc = _start(launch_dir, "paper_ideal")
+    try:
+        assert _containers_up(launch_dir, 1), "the run's suite_container never started"
         lanes = children(proc.pid)
         assert len(lanes) == 1, f"expected one lane (a subshell of run_main.sh), found {lanes}"
         os.kill(lanes[0], signal.SIGTERM)
