@@ -10,6 +10,7 @@ import os
 import signal
 import subprocess
 from pathlib import Path
+from typing import Callable
 
 import pytest
 
@@ -46,41 +47,37 @@ def _start(out: Path, scenarios: str) -> subprocess.Popen:
                             env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
 
 
-def _containers_up(out: Path, n: int) -> bool:
-    return wait_until(lambda: sum("suite_container" in cmd for _, cmd in processes_with(str(out))) >= n, timeout=90)
+def _interrupted(out: Path, scenarios: str, interrupt: Callable[[subprocess.Popen], None]) -> tuple[int, str]:
+    """Start the job, ``interrupt`` it once every run's suite_container is up; (exit code, stderr)."""
+    proc = _start(out, scenarios)
+    try:
+        assert wait_until(lambda: sum("suite_container" in cmd for _, cmd in processes_with(str(out)))
+                          >= len(scenarios.split()), timeout=90), "the runs' suite_containers never started"
+        interrupt(proc)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    # Every launcher has stopped its nodes before the job exits (a lane waits for its launcher).
+    assert wait_until(lambda: not processes_with(str(out)), timeout=3), processes_with(str(out))
+    return proc.returncode, err
 
 
 @pytest.mark.ros
 def test_ctrl_c_stops_both_lanes_and_leaves_nothing(launch_dir: Path) -> None:
-    proc = _start(launch_dir, "paper_ideal paper_noise")
-    try:
-        assert _containers_up(launch_dir, 2), "the two runs' suite_containers never started"
-        os.killpg(proc.pid, signal.SIGINT)  # what a terminal's Ctrl-C does
-        _, err = proc.communicate(timeout=60)
-    finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
-    assert proc.returncode == 130, err
-    assert "interrupted" in err
-    # Every launcher has stopped its nodes before the job exits.
-    assert wait_until(lambda: not processes_with(str(launch_dir)), timeout=3), processes_with(str(launch_dir))
+    # what a terminal's Ctrl-C does: SIGINT to the whole process group
+    code, err = _interrupted(launch_dir, "paper_ideal paper_noise", lambda proc: os.killpg(proc.pid, signal.SIGINT))
+    assert code == 130 and "interrupted" in err, err
+
+
+def _terminate_the_lane(proc: subprocess.Popen) -> None:
+    lanes = children(proc.pid)
+    assert len(lanes) == 1, f"expected one lane (a subshell of run_main.sh), found {lanes}"
+    os.kill(lanes[0], signal.SIGTERM)
 
 
 @pytest.mark.ros
 def test_sigterm_to_a_lane_stops_its_run(launch_dir: Path) -> None:
-    proc = _start(launch_dir, "paper_ideal")
-    try:
-        assert _containers_up(launch_dir, 1), "the run's suite_container never started"
-        lanes = children(proc.pid)
-        assert len(lanes) == 1, f"expected one lane (a subshell of run_main.sh), found {lanes}"
-        os.kill(lanes[0], signal.SIGTERM)
-        _, err = proc.communicate(timeout=60)
-    finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
-    assert proc.returncode == 1, err
-    assert "a run failed" in err
-    # The lane waits for its launcher, which stops its nodes before it exits.
-    assert wait_until(lambda: not processes_with(str(launch_dir)), timeout=3), processes_with(str(launch_dir))
+    code, err = _interrupted(launch_dir, "paper_ideal", _terminate_the_lane)
+    assert code == 1 and "a run failed" in err, err
