@@ -53,6 +53,8 @@ from typing import Any
 
 import numpy as np
 
+from auv_eval.experiment.node_graph import composed_executables, graph_facts, write_composed_parameters
+
 REPO = Path(__file__).resolve().parents[1]
 LAUNCH = REPO / "scripts" / "launch_suite.sh"
 RING_TOPICS = ("/bench/ring/odom_true", "/bench/ring/odom_measured", "/bench/ring/forces")
@@ -317,9 +319,9 @@ def _compute_commands(sc: Path, controller: str, compose: bool) -> list[list[str
     if not compose:
         return [[str(bin_dir / exe), "--ros-args", "-p", f"scenario_file:={sc}"] + args
                 + (["-p", f"controller:={controller}"] if exe == "controller_node" else []) for exe, args in NODES]
-    params = sc.with_name(f"{sc.stem}_container_params.yaml")
-    params.write_text(json.dumps({"/auv/controller": {"ros__parameters": {"controller": controller, "autostart": True, "use_sim_time": True}}}))
-    return [[str(bin_dir / "suite_container"), *(exe for exe, _ in NODES), "--ros-args", "-p", f"scenario_file:={sc}",
+    facts = graph_facts(sc)  # as launch_suite.sh --compose: the same executables and per-node parameters
+    params = write_composed_parameters(sc.with_name(f"{sc.stem}_container_params.yaml"), "/auv", controller, facts)
+    return [[str(bin_dir / "suite_container"), *composed_executables(facts), "--ros-args", "-p", f"scenario_file:={sc}",
              "--params-file", str(params)]]
 
 

@@ -28,6 +28,7 @@ build_tools=(pip==26.3.1 setuptools==75.8.0)
 # What scripts/warm_bytecode.py compiles instead: the modules these trees import (--no-compile and
 # PYTHONDONTWRITEBYTECODE=1 would otherwise have every process compile its imports again).
 sources=("$repo/auv_msgs_py" "$repo/auv_sim" "$repo/auv_guidance" "$repo/auv_control" "$repo/auv_eval")
+dev_sources=("$repo/tests" "$repo/bench")  # and, with the development requirements, these
 
 if [[ "$installed" == "$stamp" || "$installed" == "$stamp$tag" ]]; then
   exit 0
@@ -35,7 +36,7 @@ fi
 if [[ "$installed" == "$stamp runtime" ]]; then  # up to date, only the development requirements missing
   echo "[bootstrap] adding the development requirements to $venv" >&2
   "${pip[@]}" install --no-compile -r "$repo/requirements-dev.txt"
-  "$venv/bin/python" "$repo/scripts/warm_bytecode.py" "${sources[@]}" "$repo/tests" "$repo/bench"
+  "$venv/bin/python" "$repo/scripts/warm_bytecode.py" "${sources[@]}" "${dev_sources[@]}"
   echo "$stamp" > "$stamp_file"
   exit 0
 fi
@@ -49,7 +50,7 @@ fi
 "${pip[@]}" install --no-deps --no-build-isolation --config-settings editable_mode=compat -e "$repo/auv_msgs_py" -e "$repo/auv_sim" -e "$repo/auv_guidance" \
   -e "$repo/auv_control" -e "$repo/auv_eval"
 "$venv/bin/python" -c "import rclpy, auv_msgs_py, auv_sim, auv_guidance, auv_control, auv_eval"
-if [[ "$level" == "dev" ]]; then sources+=("$repo/tests" "$repo/bench"); fi
+if [[ "$level" == "dev" ]]; then sources+=("${dev_sources[@]}"); fi
 "$venv/bin/python" "$repo/scripts/warm_bytecode.py" "${sources[@]}"
 echo "$stamp$tag" > "$stamp_file"
 echo "[bootstrap] ready" >&2

@@ -35,9 +35,8 @@ run_all() {
         pids=()
         for controller in lqr mrac mrafc; do
             mkdir -p "$1/$scenario"
-            PYTHONPATH="$2" "$py" -c "import sys; from auv_eval.experiment.cli import main; sys.exit(main(sys.argv[1:]))" \
-                run --scenario "$scenario" --controller "$controller" --profile paper --out "$1/$scenario" --quiet \
-                > "$1/$scenario/$controller.log" 2>&1 &
+            PYTHONPATH="$2" "$py" -m auv_eval.experiment.cli run --scenario "$scenario" --controller "$controller" \
+                --profile paper --out "$1/$scenario" --quiet > "$1/$scenario/$controller.log" 2>&1 &
             pids+=("$!:$1/$scenario/$controller.log")
         done
         for pid in "${pids[@]}"; do

@@ -65,11 +65,15 @@ def read_facts(path: Path) -> GraphFacts:
     return GraphFacts(samples=int(samples), every_step=every_step == "true", estimator_on=estimator_on == "true")
 
 
+def _followers(facts: GraphFacts) -> list[tuple[str, str]]:
+    """(node name, executable) of the nodes that follow /clock ahead of the controller, in start order."""
+    return [*FOLLOWERS, *([ESTIMATOR] if facts.estimator_on else []), GUIDANCE]
+
+
 def composed_executables(facts: GraphFacts) -> list[str]:
     """The console scripts suite_container builds, in start order (the simulator, which drives
     /clock, last)."""
-    nodes = [*FOLLOWERS, *([ESTIMATOR] if facts.estimator_on else []), GUIDANCE]
-    return [exe for _, exe in nodes] + ["controller_node", "simulator_node"]
+    return [exe for _, exe in _followers(facts)] + ["controller_node", "simulator_node"]
 
 
 def full_node_name(namespace: str, node: str) -> str:
@@ -87,8 +91,7 @@ def composed_parameters(namespace: str, controller: str, facts: GraphFacts, use_
         "simulator": {"use_sim_time": False, "wait_every_step": facts.wait_every_step},
         "controller": {"use_sim_time": use_sim_time, "controller": controller, "autostart": True},
     }
-    followers = [*FOLLOWERS, *([ESTIMATOR] if facts.estimator_on else []), GUIDANCE]
-    own.update({name: {"use_sim_time": use_sim_time} for name, _ in followers})
+    own.update({name: {"use_sim_time": use_sim_time} for name, _ in _followers(facts)})
     return {full_node_name(namespace, node): {"ros__parameters": params} for node, params in own.items()}
 
 
